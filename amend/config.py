@@ -1,0 +1,120 @@
+"""The typed, validated view of ``params.yaml``.
+
+Every section forbids unknown keys and checks types and ranges, so a typo in a
+``dvc exp run -S`` override stops a stage before any work, with a message that names
+the key and what it accepts.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Literal
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+FOLDS = ("eth", "hotel", "univ", "zara1", "zara2")
+Fold = Literal["eth", "hotel", "univ", "zara1", "zara2"]
+
+
+class ConfigError(ValueError):
+    """``params.yaml`` (or an override of it) is not a valid configuration."""
+
+
+class _Section(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
+
+
+class DataConfig(_Section):
+    """DESIGN §1: samples, neighbours, states and normalisation."""
+
+    min_history: int = Field(2, ge=2, le=8)  # observed points a train/val sample needs
+    radius_m: float = Field(3.0, gt=0)  # attention radius for neighbours
+    derivative: Literal["backward", "central"] = "backward"  # central = legacy, leaks
+    rotate_heading: bool = True  # AMEND's heading normalisation
+    heading_min_speed_mps: float = Field(0.1, ge=0)  # slower agents stay unrotated
+    augment_rotation_deg: int = Field(15, ge=0, le=180)  # training-time; 0 = off
+
+
+class BackboneConfig(_Section):
+    name: Literal["ewta"] = "ewta"
+
+
+class ClusterConfig(_Section):
+    """DESIGN §5.2."""
+
+    basis: Literal["latent", "trajectory"] = "latent"
+    n_clusters: int = Field(3, ge=1)
+    n_init: int = Field(10, ge=1)
+
+
+class ExpertConfig(_Section):
+    """DESIGN §5.3 (paper eq. 1)."""
+
+    alpha: float = Field(0.5, ge=0, le=1)
+    init: Literal["scratch", "pretrained"] = "scratch"
+
+
+class RouteConfig(_Section):
+    """Which selection is the headline AMEND row (DESIGN §5.6)."""
+
+    method: Literal["router", "cluster"] = "router"
+
+
+class TrackingConfig(_Section):
+    experiment: str = Field("amend", min_length=1)
+
+
+class Params(_Section):
+    folds: list[Fold] = Field(default_factory=lambda: list(FOLDS), min_length=1)
+    seed: int = Field(0, ge=0)
+    data: DataConfig = DataConfig()
+    backbone: BackboneConfig = BackboneConfig()
+    cluster: ClusterConfig = ClusterConfig()
+    expert: ExpertConfig = ExpertConfig()
+    route: RouteConfig = RouteConfig()
+    tracking: TrackingConfig = TrackingConfig()
+
+
+def _allowed_keys(loc: tuple) -> list[str]:
+    model: type[BaseModel] = Params
+    for part in loc[:-1]:
+        annotation = model.model_fields[part].annotation
+        if not (isinstance(annotation, type) and issubclass(annotation, BaseModel)):
+            return []
+        model = annotation
+    return sorted(model.model_fields)
+
+
+def _describe(error: dict) -> str:
+    loc = tuple(error["loc"])
+    key = ".".join(str(part) for part in loc)
+    if error["type"] == "extra_forbidden":
+        return f"{key}: unknown key; allowed keys here: {', '.join(_allowed_keys(loc))}"
+    return f"{key}: {error['msg']} (got {error['input']!r})"
+
+
+def parse_params(raw: object, source: str = "params") -> Params:
+    """Validate a parsed params mapping; raise ConfigError naming every bad key."""
+    try:
+        return Params.model_validate(raw if raw is not None else {})
+    except ValidationError as exc:
+        lines = "\n  ".join(_describe(error) for error in exc.errors())
+        raise ConfigError(f"{source}: invalid parameters:\n  {lines}") from None
+
+
+def load_params(path: Path) -> Params:
+    return parse_params(yaml.safe_load(path.read_text()), source=str(path))
+
+
+def flatten(params: Params, *sections: str) -> dict[str, object]:
+    """``{"section.key": value}`` of the named sections (every one when none), for MLflow."""
+    flat: dict[str, object] = {}
+    for key, value in params.model_dump().items():
+        if sections and key not in sections:
+            continue
+        if isinstance(value, dict):
+            flat.update({f"{key}.{sub}": item for sub, item in value.items()})
+        else:
+            flat[key] = value
+    return flat

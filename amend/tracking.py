@@ -1,0 +1,103 @@
+"""MLflow bookkeeping: one parent run per pipeline execution, one child per stage.
+
+DVC metrics files are the source of truth; MLflow mirrors them for browsing and for
+comparing sweeps. Only stages call this module.
+"""
+
+from __future__ import annotations
+
+import fcntl
+import os
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+
+PIPELINE_TAG = "amend.pipeline"  # on the parent and on every child
+ROLE_TAG = "amend.role"  # "pipeline" on the parent, "stage" on children
+
+
+@dataclass(frozen=True)
+class Tracking:
+    """Where and under which names a stage logs."""
+
+    uri: str  # MLflow tracking URI
+    root: Path  # project root: artifacts go to root/mlruns, the lock file beside them
+    experiment: str
+    pipeline: str  # parent run name: DVC experiment name, or git revision + params hash
+    tags: dict[str, str] = field(default_factory=dict)
+
+
+def default_uri(root: Path) -> str:
+    return f"sqlite:///{root / 'mlflow.db'}"
+
+
+@contextmanager
+def _locked(root: Path) -> Iterator[None]:
+    """Serialise store creation and parent lookup across stages started at once."""
+    with (root / ".mlflow.lock").open("a") as handle:
+        fcntl.flock(handle, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(handle, fcntl.LOCK_UN)
+
+
+def _client(tracking: Tracking):
+    os.environ.setdefault("MLFLOW_DISABLE_TELEMETRY", "true")
+    from mlflow.tracking import MlflowClient
+
+    return MlflowClient(tracking_uri=tracking.uri)
+
+
+def parent_run_id(tracking: Tracking) -> str:
+    """Create the database, experiment and parent run once; return the parent's id."""
+    with _locked(tracking.root):
+        client = _client(tracking)  # creates / migrates the store on first use
+        experiment = client.get_experiment_by_name(tracking.experiment)
+        if experiment is None:
+            location = (tracking.root / "mlruns").resolve().as_uri()
+            experiment_id = client.create_experiment(tracking.experiment, location)
+        else:
+            experiment_id = experiment.experiment_id
+        found = client.search_runs(
+            [experiment_id],
+            f"tags.`{ROLE_TAG}` = 'pipeline' and tags.`{PIPELINE_TAG}` = '{tracking.pipeline}'",
+            max_results=1,
+        )
+        if found:
+            return found[0].info.run_id
+        run = client.create_run(
+            experiment_id,
+            run_name=tracking.pipeline,
+            tags={ROLE_TAG: "pipeline", PIPELINE_TAG: tracking.pipeline, **tracking.tags},
+        )
+        client.set_terminated(run.info.run_id)
+        return run.info.run_id
+
+
+@contextmanager
+def stage_run(
+    tracking: Tracking, stage: str, fold: str | None, params: dict[str, object]
+) -> Iterator[object]:
+    """A child run of the pipeline's parent, active for ``mlflow.log_*`` in the block."""
+    import mlflow
+
+    parent = parent_run_id(tracking)
+    client = _client(tracking)
+    experiment_id = client.get_run(parent).info.experiment_id
+    name = stage if fold is None else f"{stage}@{fold}"
+    tags = {
+        "mlflow.parentRunId": parent,
+        "amend.stage": stage,
+        "amend.fold": fold or "",
+        ROLE_TAG: "stage",
+        PIPELINE_TAG: tracking.pipeline,
+        **tracking.tags,
+    }
+    child = client.create_run(experiment_id, run_name=name, tags=tags)
+    mlflow.set_tracking_uri(tracking.uri)
+    with mlflow.start_run(run_id=child.info.run_id) as run:
+        if params:
+            mlflow.log_params(params)
+        yield run

@@ -1,0 +1,30 @@
+# Every hyperparameter of the pipeline; change one with `dvc exp run -S key=value`.
+# Validated by amend/config.py: an unknown key or a value out of range stops the stage.
+folds: [eth, hotel, univ, zara1, zara2]
+seed: 0
+
+data:  # DESIGN §1
+  min_history: 2  # observed points a train/val sample needs (Trajectron++); test uses 8
+  radius_m: 3.0  # neighbours within this distance at the current step
+  derivative: backward  # backward (leak-free) | central (legacy protocol, LEAKS the future)
+  rotate_heading: true  # AMEND: last direction of motion along +y
+  heading_min_speed_mps: 0.1  # slower agents are left unrotated
+  augment_rotation_deg: 15  # training-time rotation by random multiples of this; 0 = off
+
+backbone:
+  name: ewta
+
+cluster:  # DESIGN §5.2
+  basis: latent  # latent | trajectory
+  n_clusters: 3
+  n_init: 10
+
+expert:  # DESIGN §5.3, paper eq. 1
+  alpha: 0.5
+  init: scratch  # scratch | pretrained
+
+route:  # which selection is the headline AMEND row
+  method: router  # router | cluster
+
+tracking:
+  experiment: amend

@@ -1,0 +1,62 @@
+"""What every stage does the same way: logging, params, seeding, MLflow context.
+
+This is the only place that reads environment variables: ``DVC_ROOT``,
+``DVC_EXP_NAME``, ``MLFLOW_TRACKING_URI`` and ``AMEND_DATA_MIRROR``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import logging
+import os
+import subprocess
+from pathlib import Path
+
+os.environ.setdefault("MLFLOW_DISABLE_TELEMETRY", "true")
+os.environ.setdefault("DVC_NO_ANALYTICS", "true")
+
+from amend.config import Params, load_params  # noqa: E402
+from amend.tracking import Tracking, default_uri  # noqa: E402
+
+PARAMS = Path("params.yaml")
+
+
+def parse_args(description: str, *arguments: str) -> tuple[argparse.Namespace, Params]:
+    """Parse ``--name value`` arguments (paths as Path, ``--fold`` as str); load params."""
+    logging.basicConfig(level=logging.INFO, format="%(levelname)s %(name)s: %(message)s")
+    parser = argparse.ArgumentParser(description=description)
+    for argument in arguments:
+        kind = str if argument == "fold" else Path
+        parser.add_argument(f"--{argument}", required=True, type=kind)
+    args = parser.parse_args()
+    params = load_params(PARAMS)
+    if getattr(args, "fold", None) is not None and args.fold not in params.folds:
+        raise SystemExit(f"--fold {args.fold}: not in params.yaml folds {params.folds}")
+    return args, params
+
+
+def data_mirror() -> Path | None:
+    mirror = os.environ.get("AMEND_DATA_MIRROR")
+    return Path(mirror).resolve() if mirror else None
+
+
+def _git(root: Path, *args: str) -> str:
+    result = subprocess.run(["git", *args], cwd=root, capture_output=True, text=True)
+    return result.stdout.strip() if result.returncode == 0 else "unknown"
+
+
+def tracking(params: Params) -> Tracking:
+    """The MLflow context of this pipeline execution (see README, "Tracking")."""
+    root = Path(os.environ.get("DVC_ROOT", Path.cwd())).resolve()
+    commit = _git(Path.cwd(), "rev-parse", "HEAD")
+    experiment_name = os.environ.get("DVC_EXP_NAME", "")
+    digest = hashlib.sha256(json.dumps(params.model_dump(), sort_keys=True).encode()).hexdigest()
+    return Tracking(
+        uri=os.environ.get("MLFLOW_TRACKING_URI", default_uri(root)),
+        root=root,
+        experiment=params.tracking.experiment,
+        pipeline=experiment_name or f"{commit[:7]}-{digest[:8]}",
+        tags={"mlflow.source.git.commit": commit, "amend.dvc_exp": experiment_name},
+    )
