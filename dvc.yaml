@@ -15,7 +15,11 @@ stages:
       deps:
         - data/raw
         - stages/fold_split.py
-        - amend/data
+        - amend/data/__init__.py
+        - amend/data/raw.py
+        - amend/data/folds.py
+        - amend/data/difficulty.py
+        - amend/data/geometry.py
       params:
         - data.min_history
         - data.radius_m
@@ -24,3 +28,55 @@ stages:
         - data.heading_min_speed_mps
       outs:
         - data/folds/${item}
+
+  pretrain:
+    foreach: ${folds}
+    do:
+      cmd: >-
+        python -m stages.pretrain --fold ${item} --data data/folds/${item}
+        --model models/pretrain/${item}.pt --metrics metrics/folds/${item}.json
+        --plots plots/pretrain/${item}.csv
+      deps:
+        - data/folds/${item}
+        - stages/pretrain.py
+        - amend/data/batches.py
+        - amend/models
+        - amend/losses.py
+        - amend/train.py
+        - amend/metrics.py
+      params:
+        - seed
+        - data.augment_rotation_deg
+        - backbone
+        - train
+      outs:
+        - models/pretrain/${item}.pt
+      metrics:
+        - metrics/folds/${item}.json:
+            cache: false
+      plots:
+        - plots/pretrain/${item}.csv:
+            cache: false
+            x: epoch
+            y: val_fde
+
+  report:
+    # Always runs (cheap), so the summary reaches MLflow even when every upstream stage
+    # was restored from DVC's run cache.
+    always_changed: true
+    cmd: python -m stages.report --folds metrics/folds --summary metrics/summary.json --reports reports
+    deps:
+      - metrics/folds
+      - stages/report.py
+      - amend/report.py
+    params:
+      - folds
+      - data.derivative
+    metrics:
+      - metrics/summary.json:
+          cache: false
+    outs:
+      - reports/table1.md:
+          cache: false
+      - reports/table1.csv:
+          cache: false

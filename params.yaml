@@ -1,6 +1,11 @@
 # Every hyperparameter of the pipeline; change one with `dvc exp run -S key=value`.
 # Validated by amend/config.py: an unknown key or a value out of range stops the stage.
-folds: [eth, hotel, univ, zara1, zara2]
+folds:
+- eth
+- hotel
+- univ
+- zara1
+- zara2
 seed: 0
 
 data:  # DESIGN §1
@@ -11,8 +16,20 @@ data:  # DESIGN §1
   heading_min_speed_mps: 0.1  # slower agents are left unrotated
   augment_rotation_deg: 15  # training-time rotation by random multiples of this; 0 = off
 
-backbone:
+backbone:  # DESIGN §4
   name: ewta
+  n_hypotheses: 20
+  dropout: 0.25
+
+train:  # the one training loop: backbone, experts, router (DESIGN §4)
+  max_epochs: 60  # budget; stops earlier after stop_patience epochs without improvement at n=1
+  batch_size: 256
+  lr: 1.0e-3
+  lr_decay: 0.9995  # per iteration: 0.9995^(60 epochs x 147 iterations) = 0.9999^(300 x 147)
+  clip_value: 1.0
+  ewta_patience: 2  # epochs without validation improvement before n *= 0.8
+  stop_patience: 10
+  eval_batch_size: 4096
 
 cluster:  # DESIGN §5.2
   basis: latent  # latent | trajectory

@@ -37,7 +37,24 @@ class DataConfig(_Section):
 
 
 class BackboneConfig(_Section):
+    """DESIGN §4: which backbone (by registry name) and its free sizes."""
+
     name: Literal["ewta"] = "ewta"
+    n_hypotheses: int = Field(20, ge=1)
+    dropout: float = Field(0.25, ge=0, lt=1)
+
+
+class TrainConfig(_Section):
+    """The one training loop (DESIGN §4), shared by the backbone, experts and router."""
+
+    max_epochs: int = Field(60, ge=1)
+    batch_size: int = Field(256, ge=1)
+    lr: float = Field(1e-3, gt=0)
+    lr_decay: float = Field(0.9995, gt=0, le=1)  # per iteration, no floor
+    clip_value: float = Field(1.0, gt=0)  # element-wise gradient clipping
+    ewta_patience: int = Field(2, ge=1)  # plateau epochs before n *= 0.8
+    stop_patience: int = Field(10, ge=1)  # plateau epochs at n = 1 before stopping
+    eval_batch_size: int = Field(4096, ge=1)
 
 
 class ClusterConfig(_Section):
@@ -70,6 +87,7 @@ class Params(_Section):
     seed: int = Field(0, ge=0)
     data: DataConfig = DataConfig()
     backbone: BackboneConfig = BackboneConfig()
+    train: TrainConfig = TrainConfig()
     cluster: ClusterConfig = ClusterConfig()
     expert: ExpertConfig = ExpertConfig()
     route: RouteConfig = RouteConfig()

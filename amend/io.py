@@ -9,22 +9,22 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
+import uuid
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
+import torch
 
 
 @contextmanager
 def atomic_path(path: Path) -> Iterator[Path]:
     """Yield a temporary path that replaces ``path`` when the block succeeds."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    tmp_path = Path(tmp)
+    # Not created here: the writer creates it with the usual permissions (umask).
+    tmp_path = path.with_name(f".{path.name}.{uuid.uuid4().hex[:12]}.tmp")
     try:
         yield tmp_path
         os.replace(tmp_path, path)
@@ -59,3 +59,14 @@ def write_csv(path: Path, table: pd.DataFrame) -> None:
 
 def read_csv(path: Path) -> pd.DataFrame:
     return pd.read_csv(path)
+
+
+def save_checkpoint(path: Path, state_dict: dict, config: dict) -> None:
+    """``{"state_dict", "config"}``: weights and the config to rebuild the model."""
+    with atomic_path(path) as tmp:
+        torch.save({"state_dict": state_dict, "config": config}, tmp)
+
+
+def load_checkpoint(path: Path) -> dict:
+    """Tensors and plain values only (``weights_only=True``): nothing is unpickled."""
+    return torch.load(path, weights_only=True)

@@ -6,6 +6,8 @@ rejects NaN inputs instead of letting them turn a table cell into NaN.
 
 from __future__ import annotations
 
+import math
+
 import torch
 
 TOP_PERCENTS = (1, 3, 5)
@@ -45,15 +47,19 @@ def value_at_risk(errors: torch.Tensor, level: float = VAR_LEVEL) -> torch.Tenso
     """VaR_level, paper eq. 2: the smallest observed e with P(E >= e) <= 1 - level.
 
     For distinct values this is ``sort(e)[ceil(level * N)]``; FEND's code takes
-    ``int(level * N)``, one order statistic lower when level * N is not an integer.
+    ``sort(e)[int(level * N)]``, one order statistic lower when level * N is not an
+    integer. When a tie at the top leaves no observed e that qualifies, the maximum
+    (the level-quantile, inside the tie) is returned. Fewer than 1 / (1 - level)
+    samples is an error.
     """
     ordered = torch.sort(_finite("errors", errors)).values
     n = len(ordered)
+    minimum = math.ceil(round(1 / (1 - level), 9))
+    if n < minimum:
+        raise ValueError(f"VaR_{level} needs at least {minimum} samples, got {n}")
     at_least = n - torch.searchsorted(ordered, ordered, side="left")  # count(E >= e)
-    allowed = at_least <= (1 - level) * n + 1e-9
-    if not allowed.any():
-        raise ValueError(f"VaR_{level} needs at least {int(1 / (1 - level) + 1e-9)} samples")
-    return ordered[allowed][0]
+    allowed = at_least <= round((1 - level) * n, 9)
+    return ordered[allowed][0] if allowed.any() else ordered[-1]
 
 
 def tail_table(
@@ -70,6 +76,8 @@ def tail_table(
 
 def relative(table: dict[str, dict[str, float]]) -> dict[str, dict[str, float]]:
     """Top k % / All, the paper's right-hand columns of Table I."""
+    if any(value != value for row in table.values() for value in row.values()):
+        raise ValueError(f"relative metrics of a table with NaN: {table}")
     return {
         f"top{p}": {m: table[f"top{p}"][m] / table["all"][m] for m in ("ade", "fde")}
         for p in TOP_PERCENTS

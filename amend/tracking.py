@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import fcntl
 import os
+import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -101,3 +102,15 @@ def stage_run(
         if params:
             mlflow.log_params(params)
         yield run
+
+
+def log_to_parent(tracking: Tracking, params: dict[str, object], metrics: dict[str, float]) -> None:
+    """Every parameter and the summary metrics on the parent run, for comparing sweeps."""
+    from mlflow.entities import Metric, Param
+
+    client = _client(tracking)
+    run_id = parent_run_id(tracking)
+    logged = client.get_run(run_id).data.params
+    new = [Param(k, str(v)) for k, v in params.items() if k not in logged]
+    now = int(time.time() * 1000)
+    client.log_batch(run_id, metrics=[Metric(k, v, now, 0) for k, v in metrics.items()], params=new)

@@ -21,6 +21,7 @@ from amend.config import Params, load_params  # noqa: E402
 from amend.tracking import Tracking, default_uri  # noqa: E402
 
 PARAMS = Path("params.yaml")
+THREADS = 2  # benchmarks/train_speed.py: 2 threads beat 1 on the 2-core machine
 
 
 def parse_args(description: str, *arguments: str) -> tuple[argparse.Namespace, Params]:
@@ -60,3 +61,11 @@ def tracking(params: Params) -> Tracking:
         pipeline=experiment_name or f"{commit[:7]}-{digest[:8]}",
         tags={"mlflow.source.git.commit": commit, "amend.dvc_exp": experiment_name},
     )
+
+
+def seed_everything(seed: int) -> None:
+    """Seed torch and fix the thread count (2 measured fastest on the 2-core machine)."""
+    import torch
+
+    torch.manual_seed(seed)
+    torch.set_num_threads(THREADS)

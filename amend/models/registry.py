@@ -1,0 +1,28 @@
+"""``backbone.name`` -> backbone class; AMEND only sees the Backbone interface."""
+
+from __future__ import annotations
+
+from typing import Protocol
+
+import torch
+from torch import nn
+
+from amend.config import BackboneConfig
+from amend.data.batches import Batch
+from amend.models.ewta import EWTA
+
+
+class Backbone(Protocol):
+    encoder: nn.Module
+
+    def encode(self, batch: Batch) -> torch.Tensor: ...  # (B, 64) latent
+    def feature(self, batch: Batch) -> torch.Tensor: ...  # (B, 232)
+    def predict(self, batch: Batch) -> torch.Tensor: ...  # (B, K, T_pred, 2) world, m
+    def loss(self, batch: Batch, n: int) -> torch.Tensor: ...  # (B,) per-sample loss
+
+
+BACKBONES: dict[str, type[nn.Module]] = {"ewta": EWTA}
+
+
+def build_backbone(cfg: BackboneConfig) -> nn.Module:
+    return BACKBONES[cfg.name](cfg)

@@ -1,0 +1,145 @@
+"""The one training loop, shared by the backbone, the experts and the router.
+
+EWTA schedule (paper, Implementation Details): n starts at K and is multiplied by 0.8
+(floor, at least 1) whenever the validation score stops improving for
+``ewta_patience`` epochs; at n = 1 training goes on until ``stop_patience`` epochs
+without improvement or ``max_epochs``. The checkpoint with the best validation score
+(minADE + minFDE) is kept; the test split is never looked at.
+"""
+
+from __future__ import annotations
+
+import copy
+import time
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+
+import torch
+from torch import nn
+from tqdm import tqdm
+
+from amend.config import TrainConfig
+from amend.data.batches import Batch, augment, batches
+from amend.metrics import min_ade_fde
+
+
+@dataclass(frozen=True)
+class Epoch:
+    """What one epoch reports to the caller's callback (MLflow, DVC plots)."""
+
+    epoch: int
+    loss: float
+    n: int  # EWTA's n during this epoch
+    lr: float
+    val_ade: float
+    val_fde: float
+    seconds: float
+
+
+@dataclass(frozen=True)
+class FitResult:
+    state_dict: dict[str, torch.Tensor]  # the best epoch's weights
+    best_epoch: int
+    history: list[Epoch]
+
+
+def next_n(n: int) -> int:
+    """EWTA's decay: n * 0.8, floored, at least 1."""
+    return max(1, int(n * 0.8))
+
+
+def predict(model: nn.Module, data: Batch, batch_size: int) -> torch.Tensor:
+    """(N, K, T_pred, 2) world-frame predictions of a whole split, in eval mode."""
+    model.eval()
+    with torch.no_grad():
+        return torch.cat([model.predict(batch) for batch in batches(data, batch_size)])
+
+
+def evaluate(model: nn.Module, data: Batch, batch_size: int) -> tuple[torch.Tensor, torch.Tensor]:
+    """Per-sample (minADE, minFDE) of a split, metres."""
+    return min_ade_fde(predict(model, data, batch_size), data.future)
+
+
+def _shuffled(
+    train: Batch, batch_size: int, generator: torch.Generator, augment_deg: int
+) -> Iterator[tuple[Batch, torch.Tensor]]:
+    """Full shuffled batches (the incomplete last one dropped) with their sample indices."""
+    order = torch.randperm(len(train), generator=generator)
+    for start in range(0, len(train) - batch_size + 1, batch_size):
+        index = order[start : start + batch_size]
+        yield augment(train.select(index), augment_deg, generator), index
+
+
+def _train_epoch(
+    model: nn.Module,
+    steps: Iterator[tuple[Batch, torch.Tensor]],
+    optimizer: torch.optim.Optimizer,
+    scheduler: torch.optim.lr_scheduler.LRScheduler,
+    cfg: TrainConfig,
+    n: int,
+    weights: torch.Tensor | None,
+    progress: tqdm,
+) -> float:
+    model.train()
+    total, count = 0.0, 0
+    for batch, index in steps:
+        per_sample = model.loss(batch, n)  # (B,)
+        if weights is not None:
+            per_sample = per_sample * weights[index]  # paper eq. 1
+        loss = per_sample.mean()
+        optimizer.zero_grad(set_to_none=True)
+        loss.backward()
+        nn.utils.clip_grad_value_(model.parameters(), cfg.clip_value)
+        optimizer.step()
+        scheduler.step()  # per-iteration exponential decay (DESIGN §4)
+        total, count = total + loss.item(), count + 1
+        progress.set_postfix(loss=f"{loss.item():.3f}", n=n, refresh=False)
+        progress.update()
+    return total / max(count, 1)
+
+
+def fit(
+    model: nn.Module,
+    train: Batch,
+    val: Batch,
+    cfg: TrainConfig,
+    *,
+    seed: int,
+    n_start: int,
+    augment_deg: int = 0,
+    weights: torch.Tensor | None = None,
+    on_epoch: Callable[[Epoch], None] | None = None,
+) -> FitResult:
+    """Train ``model`` with EWTA from n = ``n_start``; return the best validation weights.
+
+    weights: optional (N_train,) per-sample loss weights; a weight-0 sample has no effect.
+    """
+    torch.manual_seed(seed)  # dropout
+    generator = torch.Generator().manual_seed(seed)  # order and augmentation
+    optimizer = torch.optim.Adam(model.parameters(), lr=cfg.lr)
+    scheduler = torch.optim.lr_scheduler.ExponentialLR(optimizer, gamma=cfg.lr_decay)
+    n, best_score, best_epoch, stale = n_start, float("inf"), 0, 0
+    best_state, history = copy.deepcopy(model.state_dict()), []
+    per_epoch = len(train) // cfg.batch_size
+    for epoch in range(1, cfg.max_epochs + 1):
+        start = time.perf_counter()
+        lr = optimizer.param_groups[0]["lr"]
+        with tqdm(total=per_epoch, desc=f"epoch {epoch}", leave=False, mininterval=1) as bar:
+            steps = _shuffled(train, cfg.batch_size, generator, augment_deg)
+            loss = _train_epoch(model, steps, optimizer, scheduler, cfg, n, weights, bar)
+            ade, fde = (v.mean().item() for v in evaluate(model, val, cfg.eval_batch_size))
+            bar.set_postfix(loss=f"{loss:.3f}", n=n, val_ade=f"{ade:.3f}", val_fde=f"{fde:.3f}")
+        record = Epoch(epoch, loss, n, lr, ade, fde, time.perf_counter() - start)
+        history.append(record)
+        if on_epoch is not None:
+            on_epoch(record)
+        if ade + fde < best_score:
+            best_score, best_epoch, stale = ade + fde, epoch, 0
+            best_state = copy.deepcopy(model.state_dict())
+            continue
+        stale += 1
+        if n > 1 and stale >= cfg.ewta_patience:
+            n, stale = next_n(n), 0
+        elif n == 1 and stale >= cfg.stop_patience:
+            break
+    return FitResult(best_state, best_epoch, history)

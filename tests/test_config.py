@@ -1,0 +1,118 @@
+"""amend.config: params.yaml is validated, unknown keys and bad values name the key."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+import yaml
+
+from amend.config import FOLDS, ConfigError, Params, flatten, load_params, parse_params
+
+
+def test_repo_params_yaml_loads_with_the_documented_values(repo: Path) -> None:
+    params = load_params(repo / "params.yaml")
+    # Values written in params.yaml and fixed by DESIGN §1 / §5.
+    assert params.folds == ["eth", "hotel", "univ", "zara1", "zara2"]
+    assert params.data.min_history == 2
+    assert params.data.radius_m == 3.0
+    assert params.data.derivative == "backward"
+    assert params.data.rotate_heading is True
+    assert params.cluster.n_clusters == 3
+    assert params.expert.alpha == 0.5
+
+
+def test_empty_params_give_the_defaults() -> None:
+    params = parse_params(None)
+    assert params == Params()
+    assert tuple(params.folds) == FOLDS
+
+
+def test_params_are_frozen() -> None:
+    params = parse_params({})
+    with pytest.raises(ValueError):
+        params.data.radius_m = 5.0  # type: ignore[misc]
+
+
+@pytest.mark.parametrize(
+    ("raw", "key", "allowed"),
+    [
+        ({"expert": {"alhpa": 0.3}}, "expert.alhpa", ["alpha", "init"]),
+        ({"dataa": {}}, "dataa", ["cluster", "data", "expert", "folds", "seed", "tracking"]),
+        ({"data": {"radius": 3.0}}, "data.radius", ["min_history", "radius_m"]),
+    ],
+)
+def test_unknown_key_is_named_with_the_allowed_keys(raw: dict, key: str, allowed: list) -> None:
+    with pytest.raises(ConfigError) as error:
+        parse_params(raw)
+    message = str(error.value)
+    assert key in message
+    assert "unknown key" in message
+    line = next(line for line in message.splitlines() if key in line)
+    for name in allowed:
+        assert name in line
+
+
+def test_every_bad_key_is_reported_at_once() -> None:
+    with pytest.raises(ConfigError) as error:
+        parse_params({"expert": {"alhpa": 0.3}, "cluster": {"n_clusters": 0}})
+    assert "expert.alhpa" in str(error.value)
+    assert "cluster.n_clusters" in str(error.value)
+
+
+@pytest.mark.parametrize(
+    ("raw", "key"),
+    [
+        ({"data": {"radius_m": "far"}}, "data.radius_m"),  # wrong type
+        ({"data": {"rotate_heading": "yes"}}, "data.rotate_heading"),  # strict: no coercion
+        ({"data": {"derivative": "forward"}}, "data.derivative"),
+        ({"expert": {"alpha": 1.5}}, "expert.alpha"),
+        ({"expert": {"alpha": -0.1}}, "expert.alpha"),
+        ({"cluster": {"n_clusters": 0}}, "cluster.n_clusters"),
+        ({"folds": ["eth", "moon"]}, "folds"),
+        ({"data": {"radius_m": 0}}, "data.radius_m"),
+        ({"data": {"radius_m": -1.0}}, "data.radius_m"),
+        ({"data": {"min_history": 1}}, "data.min_history"),
+        ({"data": {"min_history": 9}}, "data.min_history"),
+        ({"folds": []}, "folds"),
+    ],
+)
+def test_bad_value_is_named(raw: dict, key: str) -> None:
+    with pytest.raises(ConfigError) as error:
+        parse_params(raw)
+    assert key in str(error.value)
+
+
+def test_out_of_range_message_says_the_range_and_the_value() -> None:
+    with pytest.raises(ConfigError) as error:
+        parse_params({"expert": {"alpha": 1.5}})
+    message = str(error.value)
+    assert "less than or equal to 1" in message
+    assert "1.5" in message
+
+
+def test_integer_radius_is_accepted_as_a_float() -> None:
+    # `dvc exp run -S data.radius_m=3` writes an int into params.yaml.
+    assert parse_params({"data": {"radius_m": 3}}).data.radius_m == 3.0
+
+
+def test_load_params_names_the_file(tmp_path: Path) -> None:
+    path = tmp_path / "params.yaml"
+    path.write_text(yaml.safe_dump({"expert": {"alpha": 2.0}}))
+    with pytest.raises(ConfigError) as error:
+        load_params(path)
+    assert str(path) in str(error.value)
+    assert "expert.alpha" in str(error.value)
+
+
+def test_flatten_gives_section_dot_key_names() -> None:
+    params = parse_params({"data": {"radius_m": 2.5}, "seed": 7})
+    data = flatten(params, "data")
+    assert data["data.radius_m"] == 2.5
+    assert data["data.derivative"] == "backward"
+    assert all(name.startswith("data.") for name in data)
+    assert set(data) == {f"data.{key}" for key in params.data.model_dump()}
+    everything = flatten(params)
+    assert everything["seed"] == 7  # top-level scalars keep their own name
+    assert everything["expert.alpha"] == 0.5
+    assert everything["folds"] == list(FOLDS)
