@@ -15,6 +15,7 @@ stages:
       deps:
         - data/raw
         - stages/fold_split.py
+        - amend/io.py
         - amend/data/__init__.py
         - amend/data/raw.py
         - amend/data/folds.py
@@ -44,6 +45,7 @@ stages:
         - amend/losses.py
         - amend/train.py
         - amend/metrics.py
+        - amend/io.py
       params:
         - seed
         - data.augment_rotation_deg
@@ -69,6 +71,7 @@ stages:
       - metrics/folds
       - stages/report.py
       - amend/report.py
+      - amend/io.py
     params:
       - folds
       - data.derivative

@@ -17,7 +17,8 @@ if __name__ == "__main__":
     args, params = parse_args(__doc__, "fold", "raw", "out")
     if params.data.derivative == "central":
         logging.warning("data.derivative=central: legacy protocol, inputs leak the future")
-    with stage_run(tracking(params), "fold-split", args.fold, flatten(params, "data")):
+    logged = {k: v for k, v in flatten(params, "data").items() if "augment" not in k}
+    with stage_run(tracking(params), "fold-split", args.fold, logged):
         for split in ("train", "val", "test"):
             files = [(scene, args.raw / name) for scene, name in split_files(args.fold, split)]
             history = T_HIST if split == "test" else params.data.min_history

@@ -21,20 +21,27 @@ def repo() -> Path:
 
 @pytest.fixture(scope="session")
 def mirror() -> Path:
-    """The read-only ETH-UCY mirror: $AMEND_DATA_MIRROR, else <repo>/../shared/data/eth_ucy.
+    """The read-only ETH-UCY files: $AMEND_DATA_MIRROR, else <repo>/../shared/data/eth_ucy,
+    else the ``data/raw`` that ``make reproduce`` fetched.
 
     Missing data is a failure, not a skip: a suite that silently skips every data test
     would report green on a machine that cannot reproduce anything.
     """
     configured = os.environ.get("AMEND_DATA_MIRROR")
-    path = Path(configured) if configured else REPO.parent / "shared" / "data" / "eth_ucy"
-    if not all((path / split).is_dir() for split in RAW_SPLITS):
-        pytest.fail(
-            f"ETH-UCY data mirror not found at {path} (needs all_data/, train/, val/): "
-            "set AMEND_DATA_MIRROR to a local copy of the Trajectron++ raw files",
-            pytrace=False,
-        )
-    return path.resolve()
+    candidates = (
+        [Path(configured)]
+        if configured
+        else [REPO.parent / "shared/data/eth_ucy", REPO / "data/raw"]
+    )
+    for path in candidates:
+        if all((path / split).is_dir() for split in RAW_SPLITS):
+            return path.resolve()
+    pytest.fail(
+        f"ETH-UCY data not found at {' or '.join(map(str, candidates))} (needs all_data/, "
+        "train/, val/): set AMEND_DATA_MIRROR to a local copy of the Trajectron++ raw files, "
+        "or run `make reproduce` first to download them",
+        pytrace=False,
+    )
 
 
 @pytest.fixture
@@ -64,3 +71,19 @@ def tracks_file(tmp_path: Path) -> Callable[..., Path]:
         return path
 
     return write
+
+
+@pytest.fixture(scope="session")
+def hotel(mirror: Path, tmp_path_factory: pytest.TempPathFactory):
+    """A real split (hotel test, 1197 samples) built from the mirror, as a Batch."""
+    from amend.config import DataConfig
+    from amend.data import T_HIST
+    from amend.data.batches import load_split
+    from amend.data.folds import build_split
+    from amend.data.raw import split_files
+    from amend.io import save_arrays
+
+    files = [(scene, mirror / name) for scene, name in split_files("hotel", "test")]
+    path = tmp_path_factory.mktemp("hotel") / "test.npz"
+    save_arrays(path, build_split(files, DataConfig(), T_HIST))
+    return load_split(path)

@@ -57,20 +57,23 @@ def _segments(path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarra
     track = rows[:, 1].astype(np.int64)
     xy = rows[:, 2:4] - rows[:, 2:4].mean(axis=0)  # per-file mean, as Trajectron++
     order = np.lexsort((frames, track))
-    frames, track, xy = frames[order], track[order], xy[order]
+    frames, track, xy, raw = frames[order], track[order], xy[order], rows[order, 0]
     same_track = np.diff(track) == 0
     step = np.diff(frames)
     duplicate = same_track & (step == 0)
     if duplicate.any():
         i = np.flatnonzero(duplicate)[0]
-        raise DataError(f"{path}: track {track[i]} has two rows at frame {frames[i] * 10}")
+        raise DataError(
+            f"{path}: track {track[i]} has two rows for frame {raw[i + 1]:g} (frames "
+            f"{raw[i]:g} and {raw[i + 1]:g} fall in one step once divided by 10)"
+        )
     for i in np.flatnonzero(same_track & (step > 1)):
         log.warning(
-            "%s: track %d skips frames %d..%d; split there",
+            "%s: track %d has no rows between frames %g and %g; split there",
             path,
             track[i],
-            frames[i] + 1,
-            frames[i + 1] - 1,
+            raw[i],
+            raw[i + 1],
         )
     segment = np.concatenate([[0], np.cumsum(~same_track | (step > 1))])
     length = np.bincount(segment)
@@ -108,7 +111,7 @@ def _sample_windows(span: np.ndarray, min_history: int) -> tuple[np.ndarray, np.
 
 def _neighbours(grid: np.ndarray, seg: np.ndarray, col: np.ndarray, radius_m: float):
     """(sample, neighbour segment) pairs present at t within ``radius_m``, sorted."""
-    samples, segments = [], []
+    samples, segments = [np.zeros(0, np.int64)], [np.zeros(0, np.int64)]
     for lo in range(0, len(seg), _CHUNK):
         cols, own = col[lo : lo + _CHUNK], seg[lo : lo + _CHUNK]
         others = grid[:, cols, :2]  # (n_seg, s, 2), NaN where absent

@@ -1,0 +1,58 @@
+import torch
+
+from amend.config import BackboneConfig, TrainConfig
+from amend.models.registry import build_backbone
+from amend.train import fit, next_n
+
+TINY = TrainConfig(max_epochs=3, batch_size=128, ewta_patience=1, stop_patience=1)
+
+
+def test_next_n_goes_from_20_down_to_1():
+    sequence = [20]
+    while sequence[-1] > 1:
+        sequence.append(next_n(sequence[-1]))
+    # floor(20*0.8)=16, floor(12.8)=12, floor(9.6)=9, floor(7.2)=7, 5, 4, 3, 2, 1
+    assert sequence == [20, 16, 12, 9, 7, 5, 4, 3, 2, 1]
+    assert next_n(1) == 1
+
+
+def _fit(hotel, seed, cfg=TINY, weights=None):
+    torch.manual_seed(123)  # the init is the caller's; fit seeds order, dropout, rotation
+    model = build_backbone(BackboneConfig())
+    train, val = hotel.select(slice(0, 768)), hotel.select(slice(768, 1024))
+    return fit(model, train, val, cfg, seed=seed, n_start=20, augment_deg=15, weights=weights)
+
+
+def test_same_seed_same_result(hotel):
+    first, second = _fit(hotel, 0), _fit(hotel, 0)
+    assert [(e.loss, e.val_ade, e.val_fde) for e in first.history] == [
+        (e.loss, e.val_ade, e.val_fde) for e in second.history
+    ]
+    for key, value in first.state_dict.items():
+        assert torch.equal(value, second.state_dict[key])
+
+
+def test_schedule_follows_validation(hotel):
+    cfg = TrainConfig(max_epochs=12, batch_size=256, ewta_patience=1, stop_patience=2, lr=3e-3)
+    result = _fit(hotel, 1, cfg)
+    # replay the rule on the recorded validation scores
+    n, best, stale = 20, float("inf"), 0
+    for epoch in result.history:
+        assert epoch.n == n
+        score = epoch.val_ade + epoch.val_fde
+        if score < best:
+            best, stale = score, 0
+            continue
+        stale += 1
+        if n > 1 and stale >= cfg.ewta_patience:
+            n, stale = next_n(n), 0
+    best_epoch = min(result.history, key=lambda e: e.val_ade + e.val_fde).epoch
+    assert result.best_epoch == best_epoch
+    assert result.history[-1].n <= result.history[0].n
+
+
+def test_lr_decays_per_iteration(hotel):
+    cfg = TrainConfig(max_epochs=2, batch_size=256, lr_decay=0.9, stop_patience=5)
+    result = _fit(hotel, 0, cfg)
+    # 768 training samples / 256 = 3 iterations per epoch
+    assert abs(result.history[1].lr - 1e-3 * 0.9**3) < 1e-12
