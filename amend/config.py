@@ -47,7 +47,7 @@ class BackboneConfig(_Section):
 class TrainConfig(_Section):
     """The one training loop (DESIGN §4), shared by the backbone, experts and router."""
 
-    max_epochs: int = Field(60, ge=1)
+    max_steps: int = Field(9000, ge=1)  # budget in optimiser steps, whatever the fold size
     batch_size: int = Field(256, ge=1)
     lr: float = Field(1e-3, gt=0)
     lr_decay: float = Field(0.9995, gt=0, le=1)  # per iteration, no floor

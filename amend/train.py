@@ -3,13 +3,17 @@
 EWTA schedule (paper, Implementation Details): n starts at K and is multiplied by 0.8
 (floor, at least 1) whenever the validation score stops improving for
 ``ewta_patience`` epochs; at n = 1 training goes on until ``stop_patience`` epochs
-without improvement or ``max_epochs``. The checkpoint with the best validation score
-(minADE + minFDE) is kept; the test split is never looked at.
+without improvement or the budget of ``max_steps`` optimiser steps (whole epochs,
+rounded up). A budget in steps rather than epochs gives every fold the same number of
+updates and the same final learning rate under the per-step decay, whatever its size.
+The checkpoint with the best validation score (minADE + minFDE) is kept; the test split
+is never looked at.
 """
 
 from __future__ import annotations
 
 import copy
+import math
 import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
@@ -121,7 +125,9 @@ def fit(
     n, best_score, best_epoch, stale = n_start, float("inf"), 0, 0
     best_state, history = copy.deepcopy(model.state_dict()), []
     per_epoch = len(train) // cfg.batch_size
-    for epoch in range(1, cfg.max_epochs + 1):
+    if per_epoch == 0:
+        raise ValueError(f"{len(train)} training samples make no batch of {cfg.batch_size}")
+    for epoch in range(1, math.ceil(cfg.max_steps / per_epoch) + 1):
         start = time.perf_counter()
         lr = optimizer.param_groups[0]["lr"]
         with tqdm(total=per_epoch, desc=f"epoch {epoch}", leave=False, mininterval=1) as bar:

@@ -213,7 +213,7 @@ def test_pretrain_and_report_through_dvc(reproduced: dict) -> None:
     root, env, uri = reproduced["root"], reproduced["env"], reproduced["uri"]
     params = yaml.safe_load((root / "params.yaml").read_text())
     params["folds"] = ["hotel"]
-    params["train"]["max_epochs"] = 1
+    params["train"]["max_steps"] = 1  # one epoch
     (root / "params.yaml").write_text(yaml.safe_dump(params))
     result = _check(_run([DVC, "repro", "report"], root, env))
     assert "Running stage 'fold-split@hotel'" not in result.stdout  # cached, params unrelated
@@ -238,7 +238,7 @@ def test_pretrain_and_report_through_dvc(reproduced: dict) -> None:
     client = MlflowClient(tracking_uri=uri)
     pretrain = runs["pretrain@hotel"]
     assert [m.step for m in client.get_metric_history(pretrain.info.run_id, "val_fde")] == [1]
-    assert pretrain.data.params["train.max_epochs"] == "1"
+    assert pretrain.data.params["train.max_steps"] == "1"
     parent = client.get_run(runs["report"].data.tags["mlflow.parentRunId"])
     assert parent.data.tags["amend.role"] == "pipeline"
     assert parent.data.params["expert.alpha"] == str(params["expert"]["alpha"])

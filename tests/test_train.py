@@ -4,7 +4,7 @@ from amend.config import BackboneConfig, TrainConfig
 from amend.models.registry import build_backbone
 from amend.train import fit, next_n
 
-TINY = TrainConfig(max_epochs=3, batch_size=128, ewta_patience=1, stop_patience=1)
+TINY = TrainConfig(max_steps=18, batch_size=128, ewta_patience=1, stop_patience=1)  # 3 epochs
 
 
 def test_next_n_goes_from_20_down_to_1():
@@ -33,7 +33,7 @@ def test_same_seed_same_result(hotel):
 
 
 def test_schedule_follows_validation(hotel):
-    cfg = TrainConfig(max_epochs=12, batch_size=256, ewta_patience=1, stop_patience=2, lr=3e-3)
+    cfg = TrainConfig(max_steps=36, batch_size=256, ewta_patience=1, stop_patience=2, lr=3e-3)
     result = _fit(hotel, 1, cfg)
     # replay the rule on the recorded validation scores
     n, best, stale = 20, float("inf"), 0
@@ -52,7 +52,13 @@ def test_schedule_follows_validation(hotel):
 
 
 def test_lr_decays_per_iteration(hotel):
-    cfg = TrainConfig(max_epochs=2, batch_size=256, lr_decay=0.9, stop_patience=5)
+    cfg = TrainConfig(max_steps=6, batch_size=256, lr_decay=0.9, stop_patience=5)
     result = _fit(hotel, 0, cfg)
     # 768 training samples / 256 = 3 iterations per epoch
     assert abs(result.history[1].lr - 1e-3 * 0.9**3) < 1e-12
+
+
+def test_budget_is_in_steps(hotel):
+    # 768 samples / 256 = 3 steps per epoch; 7 steps round up to 3 whole epochs
+    cfg = TrainConfig(max_steps=7, batch_size=256, stop_patience=50, ewta_patience=50)
+    assert len(_fit(hotel, 0, cfg).history) == 3
