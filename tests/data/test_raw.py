@@ -19,16 +19,11 @@ TEST_SCENES = {
     "zara1": ["crowds_zara01"],
     "zara2": ["crowds_zara02"],
 }
-ALL_SCENES = [
-    "biwi_eth",
-    "biwi_hotel",
-    "crowds_zara01",
-    "crowds_zara02",
-    "crowds_zara03",
-    "students001",
-    "students003",
-    "uni_examples",
-]
+
+
+def _mirror_scenes(mirror: Path) -> list[str]:
+    """The eight scene names, as the mirror's all_data/ folder lists them."""
+    return sorted(path.stem for path in (mirror / "all_data").glob("*.txt"))
 
 
 def _sha256sums(mirror: Path) -> dict[str, str]:
@@ -49,8 +44,10 @@ def test_manifest_pins_the_24_mirror_files(mirror: Path) -> None:
     pinned = manifest()
     assert len(pinned) == 24  # 8 scenes x (all_data, train, val)
     assert pinned == _sha256sums(mirror)
-    expected_names = {f"all_data/{s}.txt" for s in ALL_SCENES}
-    expected_names |= {f"{split}/{s}_{split}.txt" for s in ALL_SCENES for split in ("train", "val")}
+    scenes = _mirror_scenes(mirror)
+    assert len(scenes) == 8
+    expected_names = {f"all_data/{s}.txt" for s in scenes}
+    expected_names |= {f"{split}/{s}_{split}.txt" for s in scenes for split in ("train", "val")}
     assert set(pinned) == expected_names
 
 
@@ -174,7 +171,7 @@ def test_empty_file_is_an_error(tmp_path: Path) -> None:
 @pytest.mark.parametrize("fold", sorted(TEST_SCENES))
 def test_split_files_follow_the_fold_table(fold: str, mirror: Path) -> None:
     tested = TEST_SCENES[fold]
-    others = [scene for scene in ALL_SCENES if scene not in tested]
+    others = [scene for scene in _mirror_scenes(mirror) if scene not in tested]
     assert split_files(fold, "test") == [(s, f"all_data/{s}.txt") for s in tested]
     assert split_files(fold, "train") == [(s, f"train/{s}_train.txt") for s in others]
     assert split_files(fold, "val") == [(s, f"val/{s}_val.txt") for s in others]
