@@ -25,7 +25,7 @@ legacy: setup
 	rm -rf reports/legacy_central && mkdir -p reports/legacy_central
 	cp -r metrics/summary.json metrics/folds reports/table1.md reports/table1.csv \
 		dvc.lock reports/legacy_central/
-	git checkout -- params.yaml dvc.lock metrics plots reports/table1.md reports/table1.csv
+	git checkout HEAD -- params.yaml dvc.lock metrics plots reports/table1.md reports/table1.csv
 	dvc checkout
 
 test: setup

@@ -103,3 +103,34 @@ def test_experiment_artifacts_live_under_the_root(store: Path) -> None:
         pass
     experiment = MlflowClient(tracking_uri=tracking.uri).get_experiment_by_name("artifacts")
     assert experiment.artifact_location == (store / "mlruns").resolve().as_uri()
+
+
+STAGE_SCRIPT = """
+import sys
+from pathlib import Path
+import mlflow
+from amend.tracking import Tracking, stage_run
+root = Path(sys.argv[1])
+tracking = Tracking(f"sqlite:///{root / 'mlflow.db'}", root, "concurrent", "rev-params")
+with stage_run(tracking, "pretrain", sys.argv[2], {"seed": 0}):
+    mlflow.log_metric("done", 1)
+"""
+
+
+def test_stages_started_at_once_share_a_new_store(tmp_path: Path) -> None:
+    """Three stage processes race to create the database and the parent run."""
+    import subprocess
+    import sys
+
+    env = {**os.environ, "MLFLOW_DISABLE_TELEMETRY": "true"}
+    processes = [
+        subprocess.Popen([sys.executable, "-c", STAGE_SCRIPT, str(tmp_path), fold], env=env)
+        for fold in ("eth", "hotel", "univ")
+    ]
+    assert [p.wait(timeout=120) for p in processes] == [0, 0, 0]
+    runs = _runs(_tracking(tmp_path, "concurrent", "rev-params"))
+    parents = [r for r in runs if r.data.tags.get(ROLE_TAG) == "pipeline"]
+    assert len(parents) == 1
+    children = [r for r in runs if r.data.tags.get(ROLE_TAG) == "stage"]
+    assert sorted(r.data.tags["amend.fold"] for r in children) == ["eth", "hotel", "univ"]
+    assert {r.data.tags["mlflow.parentRunId"] for r in children} == {parents[0].info.run_id}
