@@ -22,10 +22,10 @@ backbone:  # DESIGN §4
   dropout: 0.25
 
 train:  # the one training loop: backbone, experts, router (DESIGN §4)
-  max_steps: 9000  # budget in optimiser steps (eth: 62 epochs); stop_patience may end it earlier
+  max_steps: 18000  # budget in optimiser steps (eth: about 124 epochs); stop_patience may end it earlier
   batch_size: 256
   lr: 1.0e-3
-  lr_decay: 0.9995  # per step: 0.9995^9000 = 0.011, the paper's 0.9999^(300 epochs x 147) = 0.012
+  lr_decay: 0.99975  # per step: 0.99975^18000 = 0.011, the paper's 0.9999^(300 epochs x 147) = 0.012
   clip_value: 1.0
   ewta_patience: 2  # epochs without validation improvement before n *= 0.8
   stop_patience: 10

@@ -47,10 +47,10 @@ class BackboneConfig(_Section):
 class TrainConfig(_Section):
     """The one training loop (DESIGN §4), shared by the backbone, experts and router."""
 
-    max_steps: int = Field(9000, ge=1)  # budget in optimiser steps, whatever the fold size
+    max_steps: int = Field(18000, ge=1)  # budget in optimiser steps, whatever the fold size
     batch_size: int = Field(256, ge=1)
     lr: float = Field(1e-3, gt=0)
-    lr_decay: float = Field(0.9995, gt=0, le=1)  # per iteration, no floor
+    lr_decay: float = Field(0.99975, gt=0, le=1)  # per iteration, no floor
     clip_value: float = Field(1.0, gt=0)  # element-wise gradient clipping
     ewta_patience: int = Field(2, ge=1)  # plateau epochs before n *= 0.8
     stop_patience: int = Field(10, ge=1)  # plateau epochs at n = 1 before stopping
