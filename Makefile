@@ -5,7 +5,7 @@ export PATH := $(CURDIR)/$(VENV)/bin:$(PATH)
 export MLFLOW_DISABLE_TELEMETRY := true
 export DVC_NO_ANALYTICS := true
 
-.PHONY: setup reproduce legacy test lint
+.PHONY: setup reproduce experiment legacy basis-trajectory test lint
 
 $(VENV)/.installed: pyproject.toml
 	python3 -m venv $(VENV)
@@ -17,16 +17,26 @@ setup: $(VENV)/.installed
 reproduce: setup
 	dvc repro
 
-# The legacy (leaking) protocol as a DVC experiment; its results are copied to
-# reports/legacy_central/ and the workspace is put back to the default run.
-# Needs a committed workspace.
-legacy: setup
-	dvc exp run -n legacy-central -S data.derivative=central
-	rm -rf reports/legacy_central && mkdir -p reports/legacy_central
-	cp -r metrics/summary.json metrics/folds reports/table1.md reports/table1.csv \
-		dvc.lock reports/legacy_central/
-	git checkout HEAD -- params.yaml dvc.lock metrics plots reports/table1.md reports/table1.csv
+# `make experiment NAME=<name> SET="-S key=value ..."` runs a DVC experiment, copies its
+# results to reports/experiments/<name>/ (Table II and the README read them there) and puts
+# the workspace back to the committed run. Needs a committed workspace.
+RESULTS := metrics plots reports/table1.md reports/table1.csv reports/table2.md \
+	reports/table3.md reports/fig2_radar.png reports/expert_cluster
+experiment: setup
+	test -n "$(NAME)" || { echo "make experiment needs NAME=<name>"; exit 1; }
+	dvc exp run -n $(NAME) $(SET)
+	rm -rf reports/experiments/$(NAME) && mkdir -p reports/experiments/$(NAME)
+	cp -r metrics/summary.json metrics/folds $(filter reports/%,$(RESULTS)) dvc.lock \
+		reports/experiments/$(NAME)/
+	git checkout HEAD -- params.yaml dvc.lock $(RESULTS)
 	dvc checkout
+
+# The legacy (leaking) protocol, and Table II's clustering on trajectory endpoints.
+legacy:
+	$(MAKE) experiment NAME=legacy-central SET="-S data.derivative=central"
+
+basis-trajectory:
+	$(MAKE) experiment NAME=basis-trajectory SET="-S cluster.basis=trajectory"
 
 test: setup
 	pytest

@@ -35,7 +35,7 @@ stages:
     do:
       cmd: >-
         python -m stages.pretrain --fold ${item} --data data/folds/${item}
-        --model models/pretrain/${item}.pt --metrics metrics/folds/${item}.json
+        --model models/pretrain/${item}.pt --metrics metrics/folds/${item}/ewta.json
         --plots plots/pretrain/${item}.csv
       deps:
         - data/folds/${item}
@@ -54,7 +54,7 @@ stages:
       outs:
         - models/pretrain/${item}.pt
       metrics:
-        - metrics/folds/${item}.json:
+        - metrics/folds/${item}/ewta.json:
             cache: false
       plots:
         - plots/pretrain/${item}.csv:
@@ -62,19 +62,189 @@ stages:
             x: epoch
             y: val_fde
 
+  cluster:
+    foreach: ${folds}
+    do:
+      cmd: >-
+        python -m stages.cluster --fold ${item} --data data/folds/${item}
+        --pretrained models/pretrain/${item}.pt --out models/cluster/${item}.npz
+        --metrics metrics/cluster/${item}.json --plots plots/cluster/${item}
+      deps:
+        - data/folds/${item}
+        - models/pretrain/${item}.pt
+        - stages/cluster.py
+        - amend/moe/clustering.py
+        - amend/figures.py
+        - amend/data/batches.py
+        - amend/models
+        - amend/io.py
+      params:
+        - seed
+        - cluster
+        - train.eval_batch_size
+      outs:
+        - models/cluster/${item}.npz
+      metrics:
+        - metrics/cluster/${item}.json:
+            cache: false
+      plots:
+        - plots/cluster/${item}:
+            cache: false
+
+  experts:
+    foreach: ${folds}
+    do:
+      cmd: >-
+        python -m stages.experts --fold ${item} --data data/folds/${item}
+        --pretrained models/pretrain/${item}.pt --clusters models/cluster/${item}.npz
+        --out models/experts/${item} --metrics metrics/experts/${item}.json
+        --plots plots/experts/${item}
+      deps:
+        - data/folds/${item}
+        - models/pretrain/${item}.pt
+        - models/cluster/${item}.npz
+        - stages/experts.py
+        - amend/moe/experts.py
+        - amend/data/batches.py
+        - amend/models
+        - amend/losses.py
+        - amend/train.py
+        - amend/metrics.py
+        - amend/io.py
+      params:
+        - seed
+        - data.augment_rotation_deg
+        - backbone
+        - train
+        - cluster.n_clusters
+        - expert
+      outs:
+        - models/experts/${item}
+      metrics:
+        - metrics/experts/${item}.json:
+            cache: false
+      plots:
+        - plots/experts/${item}:
+            cache: false
+            x: epoch
+            y: val_fde
+
+  rank:
+    foreach: ${folds}
+    do:
+      cmd: >-
+        python -m stages.rank --fold ${item} --data data/folds/${item}
+        --experts models/experts/${item} --clusters models/cluster/${item}.npz
+        --out models/rank/${item}.npz --metrics metrics/rank/${item}.json
+      deps:
+        - data/folds/${item}
+        - models/experts/${item}
+        - models/cluster/${item}.npz
+        - stages/rank.py
+        - amend/moe/ranking.py
+        - amend/moe/experts.py
+        - amend/data/batches.py
+        - amend/models
+        - amend/train.py
+        - amend/metrics.py
+        - amend/io.py
+      params:
+        - cluster.n_clusters
+        - train.eval_batch_size
+      outs:
+        - models/rank/${item}.npz
+      metrics:
+        - metrics/rank/${item}.json:
+            cache: false
+
+  router:
+    foreach: ${folds}
+    do:
+      cmd: >-
+        python -m stages.router --fold ${item} --data data/folds/${item}
+        --pretrained models/pretrain/${item}.pt --ranking models/rank/${item}.npz
+        --out models/router/${item}.pt --metrics metrics/router/${item}.json
+        --plots plots/router/${item}.csv
+      deps:
+        - data/folds/${item}
+        - models/pretrain/${item}.pt
+        - models/rank/${item}.npz
+        - stages/router.py
+        - amend/moe/router.py
+        - amend/data/batches.py
+        - amend/models
+        - amend/train.py
+        - amend/metrics.py
+        - amend/io.py
+      params:
+        - seed
+        - train
+        - cluster.n_clusters
+      outs:
+        - models/router/${item}.pt
+      metrics:
+        - metrics/router/${item}.json:
+            cache: false
+      plots:
+        - plots/router/${item}.csv:
+            cache: false
+            x: epoch
+            y: val_accuracy
+
+  evaluate:
+    foreach: ${folds}
+    do:
+      cmd: >-
+        python -m stages.evaluate --fold ${item} --data data/folds/${item}
+        --pretrained models/pretrain/${item}.pt --clusters models/cluster/${item}.npz
+        --experts models/experts/${item} --router models/router/${item}.pt
+        --metrics metrics/folds/${item}/amend.json --matrix reports/expert_cluster/${item}.csv
+      deps:
+        - data/folds/${item}
+        - models/pretrain/${item}.pt
+        - models/cluster/${item}.npz
+        - models/experts/${item}
+        - models/router/${item}.pt
+        - stages/evaluate.py
+        - amend/moe
+        - amend/data/batches.py
+        - amend/models
+        - amend/train.py
+        - amend/metrics.py
+        - amend/io.py
+      params:
+        - seed
+        - cluster.n_clusters
+        - route
+        - train.eval_batch_size
+      metrics:
+        - metrics/folds/${item}/amend.json:
+            cache: false
+      outs:
+        - reports/expert_cluster/${item}.csv:
+            cache: false
+
   report:
     # Always runs (cheap), so the summary reaches MLflow even when every upstream stage
     # was restored from DVC's run cache.
     always_changed: true
-    cmd: python -m stages.report --folds metrics/folds --summary metrics/summary.json --reports reports
+    cmd: >-
+      python -m stages.report --folds metrics/folds --matrices reports/expert_cluster
+      --experiments reports/experiments --summary metrics/summary.json --reports reports
     deps:
       - metrics/folds
+      - reports/expert_cluster
+      - reports/experiments
       - stages/report.py
       - amend/report.py
+      - amend/figures.py
       - amend/io.py
     params:
       - folds
       - data.derivative
+      - cluster
+      - expert
+      - route
     metrics:
       - metrics/summary.json:
           cache: false
@@ -82,4 +252,10 @@ stages:
       - reports/table1.md:
           cache: false
       - reports/table1.csv:
+          cache: false
+      - reports/table2.md:
+          cache: false
+      - reports/table3.md:
+          cache: false
+      - reports/fig2_radar.png:
           cache: false

@@ -1,13 +1,23 @@
-"""Tables from metrics files: the fold summary and Table I (DESIGN §3, §6)."""
+"""Tables from metrics files: the fold summary, Tables I–III and Fig. 2 (DESIGN §3, §6)."""
 
 from __future__ import annotations
 
+import numpy as np
 import pandas as pd
 
 from amend.metrics import TOP_PERCENTS, aggregate_folds, relative
 
 ROWS = tuple(f"top{p}" for p in TOP_PERCENTS) + ("all", "var97")
-METHOD_NAMES = {"ewta": "Traj++ EWTA"}
+METHOD_NAMES = {
+    "ewta": "Traj++ EWTA",
+    "amend": "AMEND",
+    "amend_router": "AMEND, router",
+    "amend_cluster": "AMEND, cluster-based routing (eq. 3)",
+    "amend_random": "AMEND, random routing",
+    "amend_oracle": "AMEND, oracle routing (upper bound)",
+}
+TABLE1_METHODS = ("ewta", "amend")  # the variants are Table II's rows
+ROUTING = "routing_accuracy"  # the Table III block of a fold's metrics: {selection: {ade, fde}}
 # DESIGN §6: the paper's Table I, 5-fold average as published, (minADE20, minFDE20).
 PAPER_TABLE1 = {
     "Traj++": {"top1": (0.58, 1.23), "top3": (0.65, 1.42), "all": (0.21, 0.41),
@@ -21,10 +31,37 @@ PAPER_TABLE1 = {
     "AMEND": {"top1": (0.43, 0.75), "top3": (0.48, 0.91), "top5": (0.43, 0.80),
               "all": (0.18, 0.31), "var97": (0.55, 1.11)},
 }  # fmt: skip
+# DESIGN §6: the paper's Table II variants and Table III routing accuracy (ADE, FDE).
+PAPER_TABLE2 = {
+    "AMEND (latent clustering, router)": PAPER_TABLE1["AMEND"],
+    "clustering on trajectory endpoints": {"top1": (0.45, 0.81), "top3": (0.50, 0.99),
+        "top5": (0.44, 0.87), "all": (0.18, 0.31), "var97": (0.57, 1.21)},
+    "cluster-based routing": {"top1": (0.42, 0.85), "top3": (0.47, 0.94),
+        "top5": (0.42, 0.82), "all": (0.18, 0.30), "var97": (0.57, 1.13)},
+}  # fmt: skip
+PAPER_TABLE3 = {"random": (0.33, 0.33), "cluster": (0.38, 0.36), "router": (0.39, 0.37)}
+SELECTIONS = ("router", "cluster", "random", "oracle")
 
 
 def methods(fold_metrics: dict) -> list[str]:
+    """The method blocks of a fold's metrics (routing accuracy aggregates the same way)."""
     return [key for key in fold_metrics if key != "n_test"]
+
+
+def merge_fold(fold: str, files: dict[str, dict]) -> dict:
+    """One fold's metrics files (one per stage: ewta.json, amend.json) as one mapping."""
+    merged: dict = {}
+    for name, payload in sorted(files.items()):
+        if "n_test" in merged and payload["n_test"] != merged["n_test"]:
+            raise ValueError(
+                f"metrics/folds/{fold}/{name}: n_test {payload['n_test']} differs from "
+                f"{merged['n_test']} in the fold's other files"
+            )
+        clash = set(methods(payload)) & set(methods(merged))
+        if clash:
+            raise ValueError(f"metrics/folds/{fold}/{name}: methods {sorted(clash)} twice")
+        merged.update(payload)
+    return merged
 
 
 def flat_metrics(payload: dict, prefix: str = "") -> dict[str, float]:
@@ -39,8 +76,12 @@ def flat_metrics(payload: dict, prefix: str = "") -> dict[str, float]:
     return flat
 
 
-def summarise(per_fold: dict[str, dict], derivative: str) -> dict:
-    """``metrics/summary.json``: plain and weighted 5-fold means per method."""
+def summarise(per_fold: dict[str, dict], derivative: str, setup: dict | None = None) -> dict:
+    """``metrics/summary.json``: plain and weighted 5-fold means per method.
+
+    setup: the AMEND parameters of the run (cluster basis, C, α, routing), kept so that
+    tables built from several experiments can say which number comes from which.
+    """
     n_test = {fold: metrics["n_test"] for fold, metrics in per_fold.items()}
     summary: dict = {"mean": {}, "weighted": {}, "n_test": n_test}
     for method in methods(next(iter(per_fold.values()))):
@@ -48,6 +89,7 @@ def summarise(per_fold: dict[str, dict], derivative: str) -> dict:
         for scope, block in aggregate_folds(blocks, n_test).items():
             summary[scope][method] = block
     summary["protocol"] = {"derivative": derivative, "leaking": derivative == "central"}
+    summary["setup"] = setup or {}
     return summary
 
 
@@ -66,11 +108,14 @@ def table1(per_fold: dict[str, dict], summary: dict) -> pd.DataFrame:
     """Per fold, plain and weighted 5-fold mean, and the paper's rows, as 'ADE/FDE' cells."""
     records = []
     for fold, metrics in per_fold.items():
-        for method in methods(metrics):
-            records.append({"scope": fold, "method": method, **_cells(metrics[method])})
+        for method in TABLE1_METHODS:
+            if method in metrics:
+                records.append({"scope": fold, "method": method, **_cells(metrics[method])})
     for scope in ("mean", "weighted"):
-        for method, block in summary[scope].items():
-            records.append({"scope": f"5-fold {scope}", "method": method, **_cells(block)})
+        for method in TABLE1_METHODS:
+            if method in summary[scope]:
+                block = summary[scope][method]
+                records.append({"scope": f"5-fold {scope}", "method": method, **_cells(block)})
     for name, rows in PAPER_TABLE1.items():
         block = {row: {"ade": ade, "fde": fde} for row, (ade, fde) in rows.items()}
         records.append({"scope": "paper (5-fold)", "method": name, **_cells(block)})
@@ -79,13 +124,22 @@ def table1(per_fold: dict[str, dict], summary: dict) -> pd.DataFrame:
     return table.fillna("–")
 
 
+def protocol_label(summary: dict) -> str:
+    if summary["protocol"]["leaking"]:
+        return "LEGACY protocol (data.derivative=central): inputs LEAK the first future position"
+    return "leak-free protocol (data.derivative=backward)"
+
+
+def markdown(table: pd.DataFrame) -> str:
+    columns = list(table.columns)
+    lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
+    lines += ["| " + " | ".join(str(v) for v in row) + " |" for row in table.to_numpy()]
+    return "\n".join(lines) + "\n"
+
+
 def table1_markdown(table: pd.DataFrame, summary: dict) -> str:
     protocol = summary["protocol"]["derivative"]
-    label = (
-        "LEGACY protocol (data.derivative=central): inputs LEAK the first future position"
-        if summary["protocol"]["leaking"]
-        else "leak-free protocol (data.derivative=backward)"
-    )
+    label = protocol_label(summary)
     header = (
         "# Table I: long-tail minADE20/minFDE20 (m) on ETH-UCY\n\n"
         f"Protocol: {label}. Generated by the `report` stage from `metrics/folds/*.json` "
@@ -94,7 +148,76 @@ def table1_markdown(table: pd.DataFrame, summary: dict) -> str:
         "`5-fold mean` is comparable with the paper's figures; `5-fold weighted` weights "
         "folds by their test samples (univ holds 71%).\n\n"
     )
-    columns = list(table.columns)
-    lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
-    lines += ["| " + " | ".join(str(v) for v in row) + " |" for row in table.to_numpy()]
-    return header + "\n".join(lines) + "\n"
+    return header + markdown(table)
+
+
+SETUP_KEYS = ("cluster.basis", "cluster.n_clusters", "expert.alpha", "expert.init", "route.method")
+
+
+def _setup_columns(summary: dict) -> dict[str, str]:
+    setup = summary.get("setup", {})  # archived runs before AMEND have none
+    return {
+        "protocol": "LEGACY (leaks)" if summary["protocol"]["leaking"] else "leak-free",
+        **{key: str(setup.get(key, "–")) for key in SETUP_KEYS},
+    }
+
+
+def table2(runs: dict[str, dict]) -> pd.DataFrame:
+    """AMEND variants, 5-fold plain mean: one row per run, the routing rows of the first.
+
+    runs: {source: summary}; the first is this workspace's run, the others archived
+    experiments (``reports/experiments/<name>/summary.json``), named in the source column.
+    """
+    records = []
+    for source, summary in runs.items():
+        if "amend" in summary["mean"]:
+            row = {"source": source, "rows": "AMEND", **_setup_columns(summary)}
+            records.append({**row, **_cells(summary["mean"]["amend"])})
+    source, summary = next(iter(runs.items()))
+    for selection in SELECTIONS:
+        method = f"amend_{selection}"
+        if method in summary["mean"]:
+            row = {"source": source, "rows": METHOD_NAMES[method], **_setup_columns(summary)}
+            records.append({**row, **_cells(summary["mean"][method])})
+    for name, rows in PAPER_TABLE2.items():
+        block = {row: {"ade": ade, "fde": fde} for row, (ade, fde) in rows.items()}
+        records.append({"source": "paper (5-fold)", "rows": name, **_cells(block)})
+    return pd.DataFrame.from_records(records).fillna("–")
+
+
+def table3(per_fold: dict[str, dict], summary: dict) -> pd.DataFrame:
+    """Routing accuracy (ADE-best / FDE-best) per fold, 5-fold means, and the paper's."""
+    records = []
+    scopes = {fold: metrics.get(ROUTING) for fold, metrics in per_fold.items()}
+    scopes.update({f"5-fold {s}": summary[s].get(ROUTING) for s in ("mean", "weighted")})
+    for scope, block in scopes.items():
+        if block is not None:
+            cells = {k: f"{v['ade']:.2f}/{v['fde']:.2f}" for k, v in block.items()}
+            records.append({"scope": scope, **cells})
+    paper = {k: f"{ade:.2f}/{fde:.2f}" for k, (ade, fde) in PAPER_TABLE3.items()}
+    records.append({"scope": "paper (average)", **paper})
+    return pd.DataFrame.from_records(records).fillna("–")
+
+
+def table2_markdown(table: pd.DataFrame, summary: dict) -> str:
+    return (
+        "# Table II: AMEND variants, 5-fold plain mean of minADE20/minFDE20 (m)\n\n"
+        f"This run: {protocol_label(summary)}. `source` names the run each row comes from: "
+        "this workspace's `dvc repro`, or an archived DVC experiment whose summary is in "
+        "`reports/experiments/<name>/`. The routing rows share this run's experts; only the "
+        "selection differs (oracle = best expert per sample, an upper bound).\n\n"
+    ) + markdown(table)
+
+
+def table3_markdown(table: pd.DataFrame, summary: dict) -> str:
+    return (
+        "# Table III: routing accuracy (ADE-best / FDE-best) on the test split\n\n"
+        f"Protocol: {protocol_label(summary)}. Fraction of test samples whose selected "
+        "expert has the lowest minADE (left) and minFDE (right) among the experts; a tie "
+        "with the best counts as correct.\n\n"
+    ) + markdown(table)
+
+
+def fde_matrix(matrix: pd.DataFrame) -> np.ndarray:
+    """The evaluate stage's expert-by-cluster table as (C_expert, C_cluster) minFDE."""
+    return matrix.pivot(index="expert", columns="cluster", values="fde").to_numpy()

@@ -79,19 +79,28 @@ def parent_run_id(tracking: Tracking) -> str:
 
 @contextmanager
 def stage_run(
-    tracking: Tracking, stage: str, fold: str | None, params: dict[str, object]
+    tracking: Tracking,
+    stage: str,
+    fold: str | None,
+    params: dict[str, object],
+    part: str | None = None,
 ) -> Iterator[object]:
-    """A child run of the pipeline's parent, active for ``mlflow.log_*`` in the block."""
+    """A child run of the pipeline's parent, active for ``mlflow.log_*`` in the block.
+
+    part: one of several runs of a stage (an expert), named ``<stage>@<fold>/<part>``.
+    """
     import mlflow
 
     parent = parent_run_id(tracking)
     client = _client(tracking)
     experiment_id = client.get_run(parent).info.experiment_id
     name = stage if fold is None else f"{stage}@{fold}"
+    name = name if part is None else f"{name}/{part}"
     tags = {
         "mlflow.parentRunId": parent,
         "amend.stage": stage,
         "amend.fold": fold or "",
+        "amend.part": part or "",
         ROLE_TAG: "stage",
         PIPELINE_TAG: tracking.pipeline,
         **tracking.tags,

@@ -6,8 +6,8 @@ EWTA schedule (paper, Implementation Details): n starts at K and is multiplied b
 without improvement or the budget of ``max_steps`` optimiser steps (whole epochs,
 rounded up). A budget in steps rather than epochs gives every fold the same number of
 updates and the same final learning rate under the per-step decay, whatever its size.
-The checkpoint with the best validation score (minADE + minFDE) is kept; the test split
-is never looked at.
+The checkpoint with the best validation score is kept (``Validate``: minADE + minFDE for
+trajectory models, the error rate for the router); the test split is never looked at.
 """
 
 from __future__ import annotations
@@ -26,6 +26,9 @@ from amend.config import TrainConfig
 from amend.data.batches import Batch, augment, batches
 from amend.metrics import min_ade_fde
 
+Validate = Callable[[nn.Module], dict[str, float]]
+"""Validation metrics of a model; ``fit`` keeps the epoch with the lowest ``val_score``."""
+
 
 @dataclass(frozen=True)
 class Epoch:
@@ -35,9 +38,13 @@ class Epoch:
     loss: float
     n: int  # EWTA's n during this epoch
     lr: float
-    val_ade: float
-    val_fde: float
     seconds: float
+    val: dict[str, float]  # the Validate result, val_score included
+
+    def row(self) -> dict[str, float]:
+        """One flat record: epoch, loss, n, lr, seconds and the validation metrics."""
+        fixed = {k: v for k, v in vars(self).items() if k != "val"}
+        return {**fixed, **self.val}
 
 
 @dataclass(frozen=True)
@@ -62,6 +69,26 @@ def predict(model: nn.Module, data: Batch, batch_size: int) -> torch.Tensor:
 def evaluate(model: nn.Module, data: Batch, batch_size: int) -> tuple[torch.Tensor, torch.Tensor]:
     """Per-sample (minADE, minFDE) of a split, metres."""
     return min_ade_fde(predict(model, data, batch_size), data.future)
+
+
+def trajectory_validation(
+    val: Batch, batch_size: int, weights: torch.Tensor | None = None
+) -> Validate:
+    """Mean minADE and minFDE of the validation split; val_score = their sum.
+
+    weights: per-sample weights of the mean (an expert's eq. 1 weights), plain mean if None.
+    """
+
+    def mean(values: torch.Tensor) -> float:
+        if weights is None:
+            return values.mean().item()
+        return ((values * weights).sum() / weights.sum()).item()
+
+    def validate(model: nn.Module) -> dict[str, float]:
+        ade, fde = (mean(v) for v in evaluate(model, val, batch_size))
+        return {"val_ade": ade, "val_fde": fde, "val_score": ade + fde}
+
+    return validate
 
 
 def _shuffled(
@@ -105,9 +132,9 @@ def _train_epoch(
 def fit(
     model: nn.Module,
     train: Batch,
-    val: Batch,
     cfg: TrainConfig,
     *,
+    validate: Validate,
     seed: int,
     n_start: int,
     augment_deg: int = 0,
@@ -116,7 +143,9 @@ def fit(
 ) -> FitResult:
     """Train ``model`` with EWTA from n = ``n_start``; return the best validation weights.
 
-    weights: optional (N_train,) per-sample loss weights; a weight-0 sample has no effect.
+    ``model.loss(batch, n)`` gives per-sample losses (a model without hypotheses ignores n;
+    n_start = 1 then only leaves the stopping rule). weights: optional (N_train,)
+    per-sample loss weights; a weight-0 sample has no effect.
     """
     torch.manual_seed(seed)  # dropout
     generator = torch.Generator().manual_seed(seed)  # order and augmentation
@@ -133,14 +162,14 @@ def fit(
         with tqdm(total=per_epoch, desc=f"epoch {epoch}", leave=False, mininterval=1) as bar:
             steps = _shuffled(train, cfg.batch_size, generator, augment_deg)
             loss = _train_epoch(model, steps, optimizer, scheduler, cfg, n, weights, bar)
-            ade, fde = (v.mean().item() for v in evaluate(model, val, cfg.eval_batch_size))
-            bar.set_postfix(loss=f"{loss:.3f}", n=n, val_ade=f"{ade:.3f}", val_fde=f"{fde:.3f}")
-        record = Epoch(epoch, loss, n, lr, ade, fde, time.perf_counter() - start)
+            val = validate(model)
+            bar.set_postfix(loss=f"{loss:.3f}", n=n, **{k: f"{v:.3f}" for k, v in val.items()})
+        record = Epoch(epoch, loss, n, lr, time.perf_counter() - start, val)
         history.append(record)
         if on_epoch is not None:
             on_epoch(record)
-        if ade + fde < best_score:
-            best_score, best_epoch, stale = ade + fde, epoch, 0
+        if val["val_score"] < best_score:
+            best_score, best_epoch, stale = val["val_score"], epoch, 0
             best_state = copy.deepcopy(model.state_dict())
             continue
         stale += 1

@@ -12,13 +12,18 @@ import json
 import logging
 import os
 import subprocess
+from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 os.environ.setdefault("MLFLOW_DISABLE_TELEMETRY", "true")
 os.environ.setdefault("DVC_NO_ANALYTICS", "true")
 
 from amend.config import Params, load_params  # noqa: E402
 from amend.tracking import Tracking, default_uri  # noqa: E402
+
+if TYPE_CHECKING:
+    from amend.train import Epoch
 
 PARAMS = Path("params.yaml")
 THREADS = 2  # benchmarks/train_speed.py: 2 threads beat 1 on the 2-core machine
@@ -61,6 +66,18 @@ def tracking(params: Params) -> Tracking:
         pipeline=experiment_name or f"{commit[:7]}-{digest[:8]}",
         tags={"mlflow.source.git.commit": commit, "amend.dvc_exp": experiment_name},
     )
+
+
+def epoch_logger(curve: list[dict[str, float]]) -> Callable[[Epoch], None]:
+    """``fit``'s callback: each epoch to the active MLflow run (step = epoch) and ``curve``."""
+    import mlflow
+
+    def log(epoch: Epoch) -> None:
+        row = epoch.row()
+        mlflow.log_metrics({k: v for k, v in row.items() if k != "epoch"}, step=epoch.epoch)
+        curve.append(row)
+
+    return log
 
 
 def seed_everything(seed: int) -> None:

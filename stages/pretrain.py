@@ -10,8 +10,8 @@ from amend.metrics import tail_table
 from amend.models.registry import build_backbone
 from amend.report import flat_metrics
 from amend.tracking import stage_run
-from amend.train import evaluate, fit
-from stages.common import parse_args, seed_everything, tracking
+from amend.train import evaluate, fit, trajectory_validation
+from stages.common import epoch_logger, parse_args, seed_everything, tracking
 
 if __name__ == "__main__":
     args, params = parse_args(__doc__, "fold", "data", "model", "metrics", "plots")
@@ -22,23 +22,17 @@ if __name__ == "__main__":
     logged = {"seed": params.seed, "data.augment_rotation_deg": params.data.augment_rotation_deg}
     logged.update(flatten(params, "backbone", "train"))
     with stage_run(tracking(params), "pretrain", args.fold, logged):
-        curve = []
-
-        def log_epoch(epoch):
-            row = {k: v for k, v in vars(epoch).items() if k != "epoch"}
-            mlflow.log_metrics(row, step=epoch.epoch)
-            curve.append(vars(epoch))
-
+        curve: list[dict[str, float]] = []
         model = build_backbone(params.backbone)
         result = fit(
             model,
             train,
-            val,
             params.train,
+            validate=trajectory_validation(val, params.train.eval_batch_size),
             seed=params.seed,
             n_start=params.backbone.n_hypotheses,
             augment_deg=params.data.augment_rotation_deg,
-            on_epoch=log_epoch,
+            on_epoch=epoch_logger(curve),
         )
         model.load_state_dict(result.state_dict)
         save_checkpoint(args.model, model.state_dict(), params.backbone.model_dump())

@@ -1,25 +1,57 @@
-"""Stage ``report``: fold metrics -> summary.json, Table I; summary to the MLflow parent."""
+"""Stage ``report``: fold metrics -> summary.json, Tables I–III, Fig. 2; summary to MLflow."""
 
 import mlflow
 
 from amend.config import flatten
-from amend.io import atomic_path, read_json, write_csv, write_json
-from amend.report import flat_metrics, summarise, table1, table1_markdown
+from amend.figures import expert_radar, save_figure
+from amend.io import atomic_path, read_csv, read_json, write_csv, write_json
+from amend.report import (
+    fde_matrix,
+    flat_metrics,
+    merge_fold,
+    summarise,
+    table1,
+    table1_markdown,
+    table2,
+    table2_markdown,
+    table3,
+    table3_markdown,
+)
 from amend.tracking import log_to_parent, stage_run
 from stages.common import parse_args, tracking
 
+FIG2_FOLD = "hotel"  # the paper's Fig. 2 shows the hotel test set
+
 if __name__ == "__main__":
-    args, params = parse_args(__doc__, "folds", "summary", "reports")
-    per_fold = {fold: read_json(args.folds / f"{fold}.json") for fold in params.folds}
-    summary = summarise(per_fold, params.data.derivative)
-    table = table1(per_fold, summary)
+    args, params = parse_args(__doc__, "folds", "matrices", "experiments", "summary", "reports")
+    per_fold = {
+        fold: merge_fold(fold, {f.name: read_json(f) for f in (args.folds / fold).glob("*.json")})
+        for fold in params.folds
+    }
+    setup = flatten(params, "cluster", "expert", "route")
+    summary = summarise(per_fold, params.data.derivative, setup)
+    runs = {"this run": summary} | {
+        f"experiment {path.parent.name}": read_json(path)
+        for path in sorted(args.experiments.glob("*/summary.json"))
+    }
+    fig2_fold = FIG2_FOLD if FIG2_FOLD in params.folds else params.folds[0]
     context = tracking(params)
     with stage_run(context, "report", None, {}):
         write_json(args.summary, summary)
-        write_csv(args.reports / "table1.csv", table)
-        with atomic_path(args.reports / "table1.md") as tmp:
-            tmp.write_text(table1_markdown(table, summary))
+        write_csv(args.reports / "table1.csv", table1(per_fold, summary))
+        pages = {
+            "table1.md": table1_markdown(table1(per_fold, summary), summary),
+            "table2.md": table2_markdown(table2(runs), summary),
+            "table3.md": table3_markdown(table3(per_fold, summary), summary),
+        }
+        for name, text in pages.items():
+            with atomic_path(args.reports / name) as tmp:
+                tmp.write_text(text)
+        matrix = fde_matrix(read_csv(args.matrices / f"{fig2_fold}.csv"))
+        title = f"Per-expert minFDE (m) on each cluster split, {fig2_fold} test set"
+        save_figure(expert_radar(matrix, title), args.reports / "fig2_radar.png")
         metrics = flat_metrics({k: summary[k] for k in ("mean", "weighted")})
         mlflow.log_metrics(metrics)
-        mlflow.log_artifacts(str(args.reports), "reports")
+        for name in (*pages, "table1.csv", "fig2_radar.png"):
+            mlflow.log_artifact(str(args.reports / name), "reports")
     log_to_parent(context, flatten(params), metrics)

@@ -23,7 +23,7 @@ from mlflow.tracking import MlflowClient  # noqa: E402
 VENV_BIN = Path(sys.executable).parent
 DVC = str(VENV_BIN / "dvc")
 COPIED = ["amend", "stages", "dvc.yaml", "params.yaml", ".dvcignore", ".gitignore"]
-COPIED_IF_PRESENT = [".dvc/config", "data/.gitignore"]
+COPIED_IF_PRESENT = [".dvc/config", "data/.gitignore", "reports/experiments"]
 IGNORED = shutil.ignore_patterns("__pycache__", "*.pyc", "*.egg-info")
 
 
@@ -36,13 +36,18 @@ def _copy_project(repo: Path, dest: Path) -> None:
         else:
             shutil.copy2(source, dest / name)
     for name in COPIED_IF_PRESENT:
-        if (repo / name).exists():
+        source = repo / name
+        if source.is_dir():
+            shutil.copytree(source, dest / name, ignore=IGNORED)
+        elif source.exists():
             (dest / name).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(repo / name, dest / name)
+            shutil.copy2(source, dest / name)
 
 
-def _run(args: list[str], cwd: Path, env: dict[str, str]) -> subprocess.CompletedProcess:
-    return subprocess.run(args, cwd=cwd, env=env, capture_output=True, text=True, timeout=300)
+def _run(
+    args: list[str], cwd: Path, env: dict[str, str], timeout: int = 300
+) -> subprocess.CompletedProcess:
+    return subprocess.run(args, cwd=cwd, env=env, capture_output=True, text=True, timeout=timeout)
 
 
 def _check(result: subprocess.CompletedProcess) -> subprocess.CompletedProcess:
@@ -200,25 +205,31 @@ def test_stages_depend_on_the_code_that_writes_their_outputs(repo: Path) -> None
     assert not missing, f"stages writing through amend.io without depending on it: {missing}"
 
 
-@pytest.mark.slow
-def test_pretrain_and_report_through_dvc(reproduced: dict) -> None:
-    """One epoch of pretrain@hotel and the report, in the copy (last: it edits params)."""
-    import json
+AMEND_STAGES = ("pretrain", "cluster", "experts", "rank", "router", "evaluate")
 
-    import torch
 
-    from amend.config import BackboneConfig
-    from amend.models.registry import build_backbone
-
-    root, env, uri = reproduced["root"], reproduced["env"], reproduced["uri"]
+@pytest.fixture(scope="module")
+def amend_run(reproduced: dict) -> dict:
+    """The whole DAG on hotel: one epoch per training, C = 2 (edits params: tests last)."""
+    root, env = reproduced["root"], reproduced["env"]
     params = yaml.safe_load((root / "params.yaml").read_text())
     params["folds"] = ["hotel"]
-    params["train"]["max_steps"] = 1  # one epoch
+    params["train"].update(max_steps=1, batch_size=1024)  # one epoch of 36 steps
+    params["cluster"].update(n_clusters=2, n_init=1)
     (root / "params.yaml").write_text(yaml.safe_dump(params))
-    result = _check(_run([DVC, "repro", "report"], root, env))
-    assert "Running stage 'fold-split@hotel'" not in result.stdout  # cached, params unrelated
+    result = _check(_run([DVC, "repro", "report"], root, env, timeout=900))
+    return {**reproduced, "params": params, "stdout": result.stdout}
 
-    fold = json.loads((root / "metrics/folds/hotel.json").read_text())
+
+@pytest.mark.slow
+def test_pretrain_through_dvc(amend_run: dict) -> None:
+    import json
+
+    from amend.models.registry import load_backbone
+
+    root, uri = amend_run["root"], amend_run["uri"]
+    assert "Running stage 'fold-split@hotel'" not in amend_run["stdout"]  # params unrelated
+    fold = json.loads((root / "metrics/folds/hotel/ewta.json").read_text())
     with np.load(root / "data/folds/hotel/test.npz", allow_pickle=False) as test:
         assert fold["n_test"] == len(test["frame"])
     block = fold["ewta"]
@@ -230,16 +241,115 @@ def test_pretrain_and_report_through_dvc(reproduced: dict) -> None:
     assert summary["protocol"] == {"derivative": "backward", "leaking": False}
     assert "Traj++ EWTA" in (root / "reports/table1.md").read_text()
     assert len(pd.read_csv(root / "plots/pretrain/hotel.csv")) == 1
-
-    checkpoint = torch.load(root / "models/pretrain/hotel.pt", weights_only=True)
-    build_backbone(BackboneConfig(**checkpoint["config"])).load_state_dict(checkpoint["state_dict"])
+    load_backbone(root / "models/pretrain/hotel.pt")  # state_dict + config, weights only
 
     runs = {r.info.run_name: r for r in _runs(uri)}
     client = MlflowClient(tracking_uri=uri)
     pretrain = runs["pretrain@hotel"]
     assert [m.step for m in client.get_metric_history(pretrain.info.run_id, "val_fde")] == [1]
     assert pretrain.data.params["train.max_steps"] == "1"
+
+
+@pytest.mark.slow
+def test_amend_stages_through_dvc(amend_run: dict) -> None:
+    import json
+
+    root = amend_run["root"]
+    for stage in AMEND_STAGES:
+        assert f"Running stage '{stage}@hotel'" in amend_run["stdout"], stage
+    with np.load(root / "models/cluster/hotel.npz", allow_pickle=False) as clusters:
+        assert clusters["centroids"].shape == (2, 64)  # basis latent
+        assert clusters["latent_centroids"].shape == (2, 64)
+        train_labels = clusters["train_labels"]
+    cluster = json.loads((root / "metrics/cluster/hotel.json").read_text())
+    assert sum(cluster["train_size"].values()) == len(train_labels)
+    assert {p.name for p in (root / "plots/cluster/hotel").iterdir()} == {
+        "latent_projection.png",
+        "mean_future.png",
+    }
+    assert sorted(p.name for p in (root / "models/experts/hotel").iterdir()) == [
+        "expert0.pt",
+        "expert1.pt",
+    ]
+    rank = json.loads((root / "metrics/rank/hotel.json").read_text())
+    assert sum(rank["train"]["c_best_share"].values()) == pytest.approx(1.0)
+    router = json.loads((root / "metrics/router/hotel.json").read_text())
+    assert 0 <= router["val_accuracy"] <= 1
+
+    fold = json.loads((root / "metrics/folds/hotel/amend.json").read_text())
+    methods = {"amend", "amend_router", "amend_cluster", "amend_random", "amend_oracle"}
+    assert methods < set(fold)
+    assert fold["amend"] == fold["amend_router"]  # route.method: router
+    for method in methods - {"amend"}:  # the oracle is a lower bound of every selection
+        assert fold["amend_oracle"]["all"]["fde"] <= fold[method]["all"]["fde"] + 1e-6
+    accuracy = fold["routing_accuracy"]
+    assert set(accuracy) == {"router", "cluster", "random"}
+    assert all(0 <= v[m] <= 1 for v in accuracy.values() for m in ("ade", "fde"))
+    matrix = pd.read_csv(root / "reports/expert_cluster/hotel.csv")
+    assert len(matrix) == 4 and matrix["n"].sum() == 2 * fold["n_test"]
+
+    summary = json.loads((root / "metrics/summary.json").read_text())
+    assert summary["mean"]["routing_accuracy"] == accuracy  # one fold
+    assert summary["setup"]["cluster.n_clusters"] == 2
+    assert "AMEND" in (root / "reports/table1.md").read_text()
+    assert "this run" in (root / "reports/table2.md").read_text()
+    assert "paper" in (root / "reports/table3.md").read_text()
+    assert (root / "reports/fig2_radar.png").stat().st_size > 0
+
+
+@pytest.mark.slow
+def test_amend_stages_are_tracked(amend_run: dict) -> None:
+    root, uri = amend_run["root"], amend_run["uri"]
+    runs = {r.info.run_name: r for r in _runs(uri)}
+    for name in ("cluster@hotel", "rank@hotel", "router@hotel", "evaluate@hotel", "report"):
+        assert runs[name].info.status == "FINISHED", name
+    client = MlflowClient(tracking_uri=uri)
+    for c in range(2):
+        expert = runs[f"experts@hotel/expert{c}"]
+        assert expert.data.tags["amend.part"] == f"expert{c}"
+        assert expert.data.params["expert"] == str(c)
+        assert len(client.get_metric_history(expert.info.run_id, "val_fde")) == 1
+    assert "plots/latent_projection.png" in {
+        a.path for a in client.list_artifacts(runs["cluster@hotel"].info.run_id, "plots")
+    }
     parent = client.get_run(runs["report"].data.tags["mlflow.parentRunId"])
     assert parent.data.tags["amend.role"] == "pipeline"
-    assert parent.data.params["expert.alpha"] == str(params["expert"]["alpha"])
-    assert parent.data.metrics["mean.ewta.all.fde"] == pytest.approx(block["all"]["fde"])
+    assert parent.data.params["expert.alpha"] == str(amend_run["params"]["expert"]["alpha"])
+    summary = yaml.safe_load((root / "metrics/summary.json").read_text())
+    assert parent.data.metrics["mean.amend.all.fde"] == pytest.approx(
+        summary["mean"]["amend"]["all"]["fde"]
+    )
+
+
+def _changed(root: Path, env: dict[str, str]) -> set[str]:
+    import json
+
+    status = _check(_run([DVC, "status", "--json"], root, env))
+    return set(json.loads(status.stdout)) - {"report"}  # the report always runs
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    ("key", "value", "stages"),
+    [
+        ("expert.alpha", 1.0, {"experts@hotel"}),
+        ("route.method", "cluster", {"evaluate@hotel"}),
+        ("cluster.n_clusters", 3, {f"{s}@hotel" for s in AMEND_STAGES[1:]}),
+        ("cluster.basis", "trajectory", {"cluster@hotel"}),
+    ],
+)
+def test_a_param_change_reruns_only_its_stages(amend_run, key, value, stages) -> None:
+    # dvc status names the stages whose own params changed; the stages downstream of them
+    # follow through their changed inputs, while data and pretraining stay cached.
+    root, env = amend_run["root"], amend_run["env"]
+    path = root / "params.yaml"
+    original = path.read_text()
+    params = yaml.safe_load(original)
+    section, name = key.split(".")
+    params[section][name] = value
+    path.write_text(yaml.safe_dump(params))
+    try:
+        assert _changed(root, env) == stages
+    finally:
+        path.write_text(original)
+    assert _changed(root, env) == set()

@@ -1,6 +1,15 @@
 import pytest
 
-from amend.report import flat_metrics, summarise, table1, table1_markdown
+from amend.report import (
+    flat_metrics,
+    merge_fold,
+    summarise,
+    table1,
+    table1_markdown,
+    table2,
+    table3,
+    table3_markdown,
+)
 
 
 def _block(all_fde: float) -> dict:
@@ -45,3 +54,56 @@ def test_legacy_tables_say_they_leak():
 
 def test_flat_metrics_names():
     assert flat_metrics({"ewta": {"all": {"ade": 1}}}, "mean.") == {"mean.ewta.all.ade": 1.0}
+
+
+def test_merge_fold_joins_stage_files_and_checks_them():
+    ewta = {"n_test": 100, "ewta": _block(1.0)}
+    amend = {"n_test": 100, "amend": _block(0.5), "routing_accuracy": {"router": {"ade": 0.4}}}
+    merged = merge_fold("eth", {"ewta.json": ewta, "amend.json": amend})
+    assert set(merged) == {"n_test", "ewta", "amend", "routing_accuracy"}
+    with pytest.raises(ValueError, match=r"metrics/folds/eth/\w+.json: n_test \d+ differs"):
+        merge_fold("eth", {"ewta.json": ewta, "amend.json": {**amend, "n_test": 99}})
+    with pytest.raises(ValueError, match=r"methods \['ewta'\] twice"):
+        merge_fold("eth", {"ewta.json": ewta, "x.json": {"n_test": 100, "ewta": _block(1.0)}})
+
+
+AMEND_FOLDS = {
+    fold: {
+        **metrics,
+        "amend": _block(0.5),
+        "amend_router": _block(0.5),
+        "amend_cluster": _block(0.75),
+        "routing_accuracy": {
+            "router": {"ade": 0.5, "fde": 0.25},
+            "cluster": {"ade": 0.25, "fde": 0.5},
+        },
+    }
+    for fold, metrics in PER_FOLD.items()
+}
+SETUP = {"cluster.basis": "latent", "cluster.n_clusters": 3, "expert.alpha": 0.5}
+
+
+def test_table1_holds_the_headline_rows_only():
+    table = table1(AMEND_FOLDS, summarise(AMEND_FOLDS, "backward", SETUP))
+    assert set(table[table.scope == "eth"].method) == {"Traj++ EWTA", "AMEND"}
+
+
+def test_table2_names_the_source_of_every_row():
+    summary = summarise(AMEND_FOLDS, "backward", SETUP)
+    archived = summarise(AMEND_FOLDS, "backward", {**SETUP, "cluster.basis": "trajectory"})
+    table = table2({"this run": summary, "experiment basis-trajectory": archived})
+    amend = table[table.rows == "AMEND"]
+    assert amend.source.tolist() == ["this run", "experiment basis-trajectory"]
+    assert amend["cluster.basis"].tolist() == ["latent", "trajectory"]
+    cluster = table[table.rows == "AMEND, cluster-based routing (eq. 3)"].iloc[0]
+    assert cluster.source == "this run" and cluster["all"] == "0.50/0.75"
+    assert "paper (5-fold)" in set(table.source)
+
+
+def test_table3_routing_accuracy_per_fold_and_mean():
+    summary = summarise(AMEND_FOLDS, "backward", SETUP)
+    table = table3(AMEND_FOLDS, summary)
+    assert table[table.scope == "eth"].iloc[0]["router"] == "0.50/0.25"
+    assert table[table.scope == "5-fold mean"].iloc[0]["cluster"] == "0.25/0.50"
+    assert table[table.scope == "paper (average)"].iloc[0]["random"] == "0.33/0.33"
+    assert "Table III" in table3_markdown(table, summary)

@@ -27,6 +27,7 @@ class Batch:
     future: torch.Tensor  # (B, T_pred, 2) future positions, world frame, m
     heading_fixed: torch.Tensor  # (B,) bool, rotated by heading normalisation
     difficulty: torch.Tensor  # (B,) Kalman difficulty, m
+    label: torch.Tensor  # (B,) long class target (the router's c_best, DESIGN §5.5); -1 unset
 
     def __len__(self) -> int:
         return len(self.first)
@@ -50,6 +51,7 @@ def load_split(path: Path) -> Batch:
         future=tensors["fut_m"],
         heading_fixed=tensors["heading_fixed"],
         difficulty=tensors["difficulty"],
+        label=torch.full((len(tensors["first"]),), -1, dtype=torch.long),
     )
 
 

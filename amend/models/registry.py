@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Protocol
 
 import torch
@@ -9,6 +10,7 @@ from torch import nn
 
 from amend.config import BackboneConfig
 from amend.data.batches import Batch
+from amend.io import load_checkpoint
 from amend.models.ewta import EWTA
 
 
@@ -26,3 +28,11 @@ BACKBONES: dict[str, type[nn.Module]] = {"ewta": EWTA}
 
 def build_backbone(cfg: BackboneConfig) -> nn.Module:
     return BACKBONES[cfg.name](cfg)
+
+
+def load_backbone(path: Path) -> nn.Module:
+    """A backbone rebuilt from its checkpoint's config and weights."""
+    checkpoint = load_checkpoint(path)
+    model = build_backbone(BackboneConfig(**checkpoint["config"]))
+    model.load_state_dict(checkpoint["state_dict"])
+    return model
