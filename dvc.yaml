@@ -198,7 +198,8 @@ stages:
         python -m stages.evaluate --fold ${item} --data data/folds/${item}
         --pretrained models/pretrain/${item}.pt --clusters models/cluster/${item}.npz
         --experts models/experts/${item} --router models/router/${item}.pt
-        --metrics metrics/folds/${item}/amend.json --matrix reports/expert_cluster/${item}.csv
+        --metrics metrics/folds/${item}/amend.json --val_metrics metrics/val/${item}.json
+        --matrix reports/expert_cluster/${item}.csv
       deps:
         - data/folds/${item}
         - models/pretrain/${item}.pt
@@ -219,6 +220,8 @@ stages:
         - train.eval_batch_size
       metrics:
         - metrics/folds/${item}/amend.json:
+            cache: false
+        - metrics/val/${item}.json:
             cache: false
       outs:
         - reports/expert_cluster/${item}.csv:

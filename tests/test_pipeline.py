@@ -285,6 +285,8 @@ def test_amend_stages_through_dvc(amend_run: dict) -> None:
     accuracy = fold["routing_accuracy"]
     assert set(accuracy) == {"router", "cluster", "random"}
     assert all(0 <= v[m] <= 1 for v in accuracy.values() for m in ("ade", "fde"))
+    val = json.loads((root / "metrics/val/hotel.json").read_text())
+    assert {"amend", "amend_oracle", "ewta"} < set(val) and val["n_val"] > fold["n_test"]
     matrix = pd.read_csv(root / "reports/expert_cluster/hotel.csv")
     assert len(matrix) == 4 and matrix["n"].sum() == 2 * fold["n_test"]
 
