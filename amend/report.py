@@ -84,7 +84,9 @@ def summarise(per_fold: dict[str, dict], derivative: str, setup: dict | None = N
     """
     n_test = {fold: metrics["n_test"] for fold, metrics in per_fold.items()}
     summary: dict = {"mean": {}, "weighted": {}, "n_test": n_test}
-    for method in methods(next(iter(per_fold.values()))):
+    # a method missing from a fold (a partial run) has no 5-fold figure
+    common = set.intersection(*(set(methods(metrics)) for metrics in per_fold.values()))
+    for method in [m for m in methods(next(iter(per_fold.values()))) if m in common]:
         blocks = {fold: metrics[method] for fold, metrics in per_fold.items()}
         for scope, block in aggregate_folds(blocks, n_test).items():
             summary[scope][method] = block

@@ -107,3 +107,13 @@ def test_table3_routing_accuracy_per_fold_and_mean():
     assert table[table.scope == "5-fold mean"].iloc[0]["cluster"] == "0.25/0.50"
     assert table[table.scope == "paper (average)"].iloc[0]["random"] == "0.33/0.33"
     assert "Table III" in table3_markdown(table, summary)
+
+
+def test_a_method_missing_from_a_fold_has_no_fold_mean():
+    partial = {"eth": PER_FOLD["eth"], "univ": AMEND_FOLDS["univ"]}
+    summary = summarise(partial, "backward")
+    assert set(summary["mean"]) == {"ewta"}
+    assert set(table1(partial, summary)[lambda t: t.scope == "univ"].method) == {
+        "Traj++ EWTA",
+        "AMEND",
+    }
