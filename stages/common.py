@@ -63,7 +63,8 @@ def tracking(params: Params) -> Tracking:
         uri=os.environ.get("MLFLOW_TRACKING_URI", default_uri(root)),
         root=root,
         experiment=params.tracking.experiment,
-        pipeline=experiment_name or f"{commit[:7]}-{digest[:8]}",
+        # the same experiment name on a later baseline commit is a new pipeline execution
+        pipeline="-".join(filter(None, (experiment_name, commit[:7], digest[:8]))),
         tags={"mlflow.source.git.commit": commit, "amend.dvc_exp": experiment_name},
     )
 
