@@ -12,13 +12,18 @@ import json
 import logging
 import os
 import subprocess
+from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 os.environ.setdefault("MLFLOW_DISABLE_TELEMETRY", "true")
 os.environ.setdefault("DVC_NO_ANALYTICS", "true")
 
 from amend.config import Params, load_params  # noqa: E402
 from amend.tracking import Tracking, default_uri  # noqa: E402
+
+if TYPE_CHECKING:
+    from amend.train import Epoch
 
 PARAMS = Path("params.yaml")
 THREADS = 2  # benchmarks/train_speed.py: 2 threads beat 1 on the 2-core machine
@@ -58,9 +63,22 @@ def tracking(params: Params) -> Tracking:
         uri=os.environ.get("MLFLOW_TRACKING_URI", default_uri(root)),
         root=root,
         experiment=params.tracking.experiment,
-        pipeline=experiment_name or f"{commit[:7]}-{digest[:8]}",
+        # the same experiment name on a later baseline commit is a new pipeline execution
+        pipeline="-".join(filter(None, (experiment_name, commit[:7], digest[:8]))),
         tags={"mlflow.source.git.commit": commit, "amend.dvc_exp": experiment_name},
     )
+
+
+def epoch_logger(curve: list[dict[str, float]]) -> Callable[[Epoch], None]:
+    """``fit``'s callback: each epoch to the active MLflow run (step = epoch) and ``curve``."""
+    import mlflow
+
+    def log(epoch: Epoch) -> None:
+        row = epoch.row()
+        mlflow.log_metrics({k: v for k, v in row.items() if k != "epoch"}, step=epoch.epoch)
+        curve.append(row)
+
+    return log
 
 
 def seed_everything(seed: int) -> None:
