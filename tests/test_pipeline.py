@@ -214,7 +214,7 @@ def amend_run(reproduced: dict) -> dict:
     root, env = reproduced["root"], reproduced["env"]
     params = yaml.safe_load((root / "params.yaml").read_text())
     params["folds"] = ["hotel"]
-    params["train"].update(max_steps=1, batch_size=2048)  # one epoch of 18 steps
+    params["train"].update(max_steps=1, batch_size=1024)  # one epoch of 36 steps
     params["cluster"].update(n_clusters=2, n_init=1)
     (root / "params.yaml").write_text(yaml.safe_dump(params))
     result = _check(_run([DVC, "repro", "report"], root, env, timeout=900))
