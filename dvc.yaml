@@ -77,6 +77,8 @@ stages:
         - amend/figures.py
         - amend/data/batches.py
         - amend/models
+        - amend/train.py
+        - amend/metrics.py
         - amend/io.py
       params:
         - seed

@@ -95,11 +95,16 @@ def summarise(per_fold: dict[str, dict], derivative: str, setup: dict | None = N
     return summary
 
 
+def _pair(metrics: dict[str, float]) -> str:
+    return f"{metrics['ade']:.2f}/{metrics['fde']:.2f}"
+
+
+def _paper_block(rows: dict[str, tuple[float, float]]) -> dict[str, dict[str, float]]:
+    return {row: {"ade": ade, "fde": fde} for row, (ade, fde) in rows.items()}
+
+
 def _cells(block: dict) -> dict[str, str]:
-    cells = {
-        row: f"{block[row]['ade']:.2f}/{block[row]['fde']:.2f}" if row in block else "–"
-        for row in ROWS
-    }
+    cells = {row: _pair(block[row]) if row in block else "–" for row in ROWS}
     if "all" in block and all(f"top{p}" in block for p in TOP_PERCENTS):
         rel = relative(block)
         cells.update({f"rel_{k}": f"{v['ade']:.1f}/{v['fde']:.1f}" for k, v in rel.items()})
@@ -119,8 +124,7 @@ def table1(per_fold: dict[str, dict], summary: dict) -> pd.DataFrame:
                 block = summary[scope][method]
                 records.append({"scope": f"5-fold {scope}", "method": method, **_cells(block)})
     for name, rows in PAPER_TABLE1.items():
-        block = {row: {"ade": ade, "fde": fde} for row, (ade, fde) in rows.items()}
-        records.append({"scope": "paper (5-fold)", "method": name, **_cells(block)})
+        records.append({"scope": "paper (5-fold)", "method": name, **_cells(_paper_block(rows))})
     table = pd.DataFrame.from_records(records)
     table["method"] = table["method"].map(lambda m: METHOD_NAMES.get(m, m))
     return table.fillna("–")
@@ -182,8 +186,7 @@ def table2(runs: dict[str, dict]) -> pd.DataFrame:
             row = {"source": source, "rows": METHOD_NAMES[method], **_setup_columns(summary)}
             records.append({**row, **_cells(summary["mean"][method])})
     for name, rows in PAPER_TABLE2.items():
-        block = {row: {"ade": ade, "fde": fde} for row, (ade, fde) in rows.items()}
-        records.append({"source": "paper (5-fold)", "rows": name, **_cells(block)})
+        records.append({"source": "paper (5-fold)", "rows": name, **_cells(_paper_block(rows))})
     return pd.DataFrame.from_records(records).fillna("–")
 
 
@@ -194,9 +197,8 @@ def table3(per_fold: dict[str, dict], summary: dict) -> pd.DataFrame:
     scopes.update({f"5-fold {s}": summary[s].get(ROUTING) for s in ("mean", "weighted")})
     for scope, block in scopes.items():
         if block is not None:
-            cells = {k: f"{v['ade']:.2f}/{v['fde']:.2f}" for k, v in block.items()}
-            records.append({"scope": scope, **cells})
-    paper = {k: f"{ade:.2f}/{fde:.2f}" for k, (ade, fde) in PAPER_TABLE3.items()}
+            records.append({"scope": scope, **{k: _pair(v) for k, v in block.items()}})
+    paper = {k: _pair(v) for k, v in _paper_block(PAPER_TABLE3).items()}
     records.append({"scope": "paper (average)", **paper})
     return pd.DataFrame.from_records(records).fillna("–")
 

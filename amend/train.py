@@ -59,11 +59,18 @@ def next_n(n: int) -> int:
     return max(1, int(n * 0.8))
 
 
-def predict(model: nn.Module, data: Batch, batch_size: int) -> torch.Tensor:
-    """(N, K, T_pred, 2) world-frame predictions of a whole split, in eval mode."""
+def infer(
+    model: nn.Module, forward: Callable[[Batch], torch.Tensor], data: Batch, batch_size: int
+) -> torch.Tensor:
+    """``forward`` (a method of ``model``) over a whole split in batches, eval mode, no grad."""
     model.eval()
     with torch.no_grad():
-        return torch.cat([model.predict(batch) for batch in batches(data, batch_size)])
+        return torch.cat([forward(batch) for batch in batches(data, batch_size)])
+
+
+def predict(model: nn.Module, data: Batch, batch_size: int) -> torch.Tensor:
+    """(N, K, T_pred, 2) world-frame predictions of a whole split, in eval mode."""
+    return infer(model, model.predict, data, batch_size)
 
 
 def evaluate(model: nn.Module, data: Batch, batch_size: int) -> tuple[torch.Tensor, torch.Tensor]:

@@ -38,9 +38,10 @@ if __name__ == "__main__":
     context = tracking(params)
     with stage_run(context, "report", None, {}):
         write_json(args.summary, summary)
-        write_csv(args.reports / "table1.csv", table1(per_fold, summary))
+        first = table1(per_fold, summary)
+        write_csv(args.reports / "table1.csv", first)
         pages = {
-            "table1.md": table1_markdown(table1(per_fold, summary), summary),
+            "table1.md": table1_markdown(first, summary),
             "table2.md": table2_markdown(table2(runs), summary),
             "table3.md": table3_markdown(table3(per_fold, summary), summary),
         }

@@ -15,7 +15,8 @@ import torch
 from sklearn.cluster import KMeans
 from torch import nn
 
-from amend.data.batches import Batch, batches
+from amend.data.batches import Batch
+from amend.train import infer
 
 log = logging.getLogger(__name__)
 NEAR_EMPTY_FRACTION = 0.01  # a cluster with fewer training samples than this is reported
@@ -23,9 +24,7 @@ NEAR_EMPTY_FRACTION = 0.01  # a cluster with fewer training samples than this is
 
 def encode_split(model: nn.Module, data: Batch, batch_size: int) -> torch.Tensor:
     """(N, 64) latents of a whole split, eval mode (no dropout)."""
-    model.eval()
-    with torch.no_grad():
-        return torch.cat([model.encode(batch) for batch in batches(data, batch_size)])
+    return infer(model, model.encode, data, batch_size)
 
 
 def basis_features(basis: str, latent: torch.Tensor, data: Batch) -> np.ndarray:

@@ -9,9 +9,9 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from amend.data.batches import Batch, batches
+from amend.data.batches import Batch
 from amend.io import load_checkpoint
-from amend.train import Validate
+from amend.train import Validate, infer
 
 HIDDEN = 232  # the paper's router head width
 
@@ -36,9 +36,7 @@ class Router(nn.Module):
 
 def route_scores(router: nn.Module, data: Batch, batch_size: int) -> torch.Tensor:
     """(N, C) router logits of a whole split, eval mode."""
-    router.eval()
-    with torch.no_grad():
-        return torch.cat([router(batch) for batch in batches(data, batch_size)])
+    return infer(router, router, data, batch_size)
 
 
 def accuracy_validation(val: Batch, batch_size: int) -> Validate:

@@ -7,13 +7,14 @@ import torch
 from torch import nn
 
 from amend.data.batches import Batch
+from amend.moe.clustering import nearest
 from amend.train import predict
 
 
 def cluster_route(latent: torch.Tensor, centroids: np.ndarray) -> torch.Tensor:
     """(N,) paper eq. 3: softmax of minus the latent distance to each centroid; the
     highest score is the nearest centroid, so the softmax itself is not needed."""
-    return torch.cdist(latent.double(), torch.as_tensor(centroids)).argmin(1)
+    return torch.from_numpy(nearest(latent, centroids))
 
 
 def random_route(n_samples: int, n_experts: int, seed: int) -> torch.Tensor:
