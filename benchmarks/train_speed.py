@@ -1,6 +1,6 @@
 """Training and inference samples/s of the backbone at batch 256 on real fold data.
 
-    python benchmarks/train_speed.py --data data/folds/eth [--threads 1 2]
+    python benchmarks/train_speed.py --data data/folds/eth [--threads 1 2] [--parallel 2 3]
 
 Needs ``dvc repro fold-split@eth`` first. Data are in-memory tensors, as in the
 training loop; the figures include augmentation and the optimiser step.
@@ -9,7 +9,10 @@ training loop; the figures include augmentation and the optimiser step.
 from __future__ import annotations
 
 import argparse
+import multiprocessing
 import time
+from concurrent.futures import ProcessPoolExecutor
+from functools import partial
 from pathlib import Path
 
 import torch
@@ -38,6 +41,14 @@ def train_speed(data, threads: int, n_batches: int, batch_size: int = 256) -> fl
     return n_batches * batch_size / (time.perf_counter() - start)
 
 
+def parallel_speed(data, processes: int, n_batches: int) -> float:
+    """Total train samples/s of ``processes`` single-thread trainings side by side."""
+    context = multiprocessing.get_context("spawn")
+    job = partial(train_speed, data, 1)
+    with ProcessPoolExecutor(processes, mp_context=context) as pool:
+        return sum(pool.map(job, [n_batches] * processes))
+
+
 def inference_speed(data, threads: int, batch_size: int) -> float:
     torch.set_num_threads(threads)
     model = build_backbone(BackboneConfig())
@@ -51,6 +62,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--data", type=Path, default=Path("data/folds/eth"))
     parser.add_argument("--threads", type=int, nargs="+", default=[1, 2])
+    parser.add_argument("--parallel", type=int, nargs="*", default=[2, 3])
     parser.add_argument("--batches", type=int, default=60)
     args = parser.parse_args()
     train = load_split(args.data / "train.npz")
@@ -62,6 +74,9 @@ def main() -> None:
         small = inference_speed(test, threads, 256)
         large = inference_speed(test, threads, 4096)
         print(f"{threads:7d} | {trained:23.0f} | {small:39.0f} | {large:8.0f}")
+    print("single-thread trainings side by side | total train samples/s (B=256)")
+    for processes in args.parallel:
+        print(f"{processes:36d} | {parallel_speed(train, processes, args.batches):29.0f}")
 
 
 if __name__ == "__main__":

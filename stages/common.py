@@ -69,16 +69,18 @@ def tracking(params: Params) -> Tracking:
     )
 
 
-def epoch_logger(curve: list[dict[str, float]]) -> Callable[[Epoch], None]:
-    """``fit``'s callback: each epoch to the active MLflow run (step = epoch) and ``curve``."""
+def log_epoch(epoch: Epoch) -> dict[str, float]:
+    """One epoch to the active MLflow run (step = epoch); its row of the learning curve."""
     import mlflow
 
-    def log(epoch: Epoch) -> None:
-        row = epoch.row()
-        mlflow.log_metrics({k: v for k, v in row.items() if k != "epoch"}, step=epoch.epoch)
-        curve.append(row)
+    row = epoch.row()
+    mlflow.log_metrics({k: v for k, v in row.items() if k != "epoch"}, step=epoch.epoch)
+    return row
 
-    return log
+
+def epoch_logger(curve: list[dict[str, float]]) -> Callable[[Epoch], None]:
+    """``fit``'s callback: each epoch logged as it ends (``log_epoch``) and added to ``curve``."""
+    return lambda epoch: curve.append(log_epoch(epoch))
 
 
 def seed_everything(seed: int) -> None:

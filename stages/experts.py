@@ -1,5 +1,7 @@
 """Stage ``experts@<fold>``: C backbones trained with the paper's eq. 1 weights."""
 
+import os
+
 import mlflow
 import pandas as pd
 import torch
@@ -7,11 +9,10 @@ import torch
 from amend.config import flatten
 from amend.data.batches import load_split
 from amend.io import load_arrays, load_checkpoint, save_checkpoint, write_csv, write_json
-from amend.moe.experts import expert_path, expert_weights, new_expert
+from amend.moe.experts import expert_path, train_experts
 from amend.report import flat_metrics
 from amend.tracking import stage_run
-from amend.train import fit, trajectory_validation
-from stages.common import epoch_logger, parse_args, seed_everything, tracking
+from stages.common import log_epoch, parse_args, seed_everything, tracking
 
 if __name__ == "__main__":
     args, params = parse_args(
@@ -22,27 +23,15 @@ if __name__ == "__main__":
     clusters = load_arrays(args.clusters)
     labels = {s: torch.from_numpy(clusters[f"{s}_labels"]) for s in ("train", "val")}
     pretrained = load_checkpoint(args.pretrained)["state_dict"]
+    n_experts = params.cluster.n_clusters
+    processes = min(n_experts, 2 * (os.cpu_count() or 1))  # single-thread workers
+    results = train_experts(train, val, labels, pretrained, params, processes)
     logged = {"seed": params.seed, "data.augment_rotation_deg": params.data.augment_rotation_deg}
     logged.update(flatten(params, "backbone", "train", "cluster", "expert"))
     context, summary = tracking(params), {}
-    for c in range(params.cluster.n_clusters):
+    for c, result in enumerate(results):
         with stage_run(context, "experts", args.fold, logged | {"expert": c}, part=f"expert{c}"):
-            weights = {s: expert_weights(labels[s], c, params.expert.alpha) for s in labels}
-            torch.manual_seed(params.seed)  # every expert starts as the backbone did
-            model = new_expert(params.backbone, params.expert.init, pretrained)
-            curve: list[dict[str, float]] = []
-            result = fit(
-                model,
-                train,
-                params.train,
-                # selection on the expert's own objective: eq. 1 weights on validation
-                validate=trajectory_validation(val, params.train.eval_batch_size, weights["val"]),
-                seed=params.seed,
-                n_start=params.backbone.n_hypotheses,
-                augment_deg=params.data.augment_rotation_deg,
-                weights=weights["train"],
-                on_epoch=epoch_logger(curve),
-            )
+            curve = [log_epoch(epoch) for epoch in result.history]  # logged once trained
             config = params.backbone.model_dump()
             save_checkpoint(expert_path(args.out, c), result.state_dict, config)
             write_csv(args.plots / f"expert{c}.csv", pd.DataFrame(curve))

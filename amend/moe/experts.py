@@ -2,13 +2,18 @@
 
 from __future__ import annotations
 
+import multiprocessing
+from concurrent.futures import ProcessPoolExecutor
+from functools import partial
 from pathlib import Path
 
 import torch
 from torch import nn
 
-from amend.config import BackboneConfig
+from amend.config import BackboneConfig, Params
+from amend.data.batches import Batch
 from amend.models.registry import build_backbone, load_backbone
+from amend.train import FitResult, fit, trajectory_validation
 
 
 def expert_weights(labels: torch.Tensor, expert: int, alpha: float) -> torch.Tensor:
@@ -25,6 +30,56 @@ def new_expert(cfg: BackboneConfig, init: str, pretrained: dict[str, torch.Tenso
     if init == "pretrained":
         model.load_state_dict(pretrained)
     return model
+
+
+def train_expert(
+    expert: int,
+    train: Batch,
+    val: Batch,
+    labels: dict[str, torch.Tensor],
+    pretrained: dict[str, torch.Tensor],
+    params: Params,
+) -> FitResult:
+    """Train expert c with eq. 1 weights, selected on eq. 1-weighted validation, on one thread.
+
+    labels: the cluster of every ``train`` and ``val`` sample. The result depends on nothing
+    but these arguments, whether it runs here or in a worker of ``train_experts``.
+    """
+    torch.set_num_threads(1)
+    weights = {s: expert_weights(labels[s], expert, params.expert.alpha) for s in labels}
+    torch.manual_seed(params.seed)  # every expert starts as the backbone did
+    model = new_expert(params.backbone, params.expert.init, pretrained)
+    return fit(
+        model,
+        train,
+        params.train,
+        validate=trajectory_validation(val, params.train.eval_batch_size, weights["val"]),
+        seed=params.seed,
+        n_start=params.backbone.n_hypotheses,
+        augment_deg=params.data.augment_rotation_deg,
+        weights=weights["train"],
+    )
+
+
+def train_experts(
+    train: Batch,
+    val: Batch,
+    labels: dict[str, torch.Tensor],
+    pretrained: dict[str, torch.Tensor],
+    params: Params,
+    processes: int,
+) -> list[FitResult]:
+    """The C experts of a fold, trained side by side in ``processes`` single-thread workers.
+
+    On 2 cores two single-thread trainings run at 1.7-2x the samples/s of one two-thread
+    training (``benchmarks/train_speed.py --parallel``), so the experts train in parallel.
+    """
+    job = partial(
+        train_expert, train=train, val=val, labels=labels, pretrained=pretrained, params=params
+    )
+    context = multiprocessing.get_context("spawn")  # no forked copy of the parent's threads
+    with ProcessPoolExecutor(processes, mp_context=context) as pool:
+        return list(pool.map(job, range(params.cluster.n_clusters)))
 
 
 def expert_path(directory: Path, expert: int) -> Path:
