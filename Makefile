@@ -26,7 +26,7 @@ experiment: setup
 	test -n "$(NAME)" || { echo "make experiment needs NAME=<name>"; exit 1; }
 	dvc exp run -n $(NAME) $(SET)
 	rm -rf reports/experiments/$(NAME) && mkdir -p reports/experiments/$(NAME)
-	cp -r metrics/summary.json metrics/folds $(filter reports/%,$(RESULTS)) dvc.lock \
+	cp -r metrics/summary.json metrics/folds metrics/val $(filter reports/%,$(RESULTS)) dvc.lock \
 		reports/experiments/$(NAME)/
 	git checkout HEAD -- params.yaml dvc.lock $(RESULTS)
 	dvc checkout
