@@ -5,7 +5,7 @@ export PATH := $(CURDIR)/$(VENV)/bin:$(PATH)
 export MLFLOW_DISABLE_TELEMETRY := true
 export DVC_NO_ANALYTICS := true
 
-.PHONY: setup reproduce experiment legacy basis-trajectory test lint
+.PHONY: setup reproduce experiment sweep legacy basis-trajectory test lint
 
 $(VENV)/.installed: pyproject.toml
 	python3 -m venv $(VENV)
@@ -21,7 +21,8 @@ reproduce: setup
 # results to reports/experiments/<name>/ (Table II and the README read them there) and puts
 # the workspace back to the committed run. Needs a committed workspace.
 RESULTS := metrics plots reports/table1.md reports/table1.csv reports/table2.md \
-	reports/table3.md reports/fig2_radar.png reports/expert_cluster
+	reports/table3.md reports/fig2_radar.png reports/sweeps.md reports/sweeps.png \
+	reports/expert_cluster
 experiment: setup
 	test -n "$(NAME)" || { echo "make experiment needs NAME=<name>"; exit 1; }
 	dvc exp run -n $(NAME) $(SET)
@@ -30,6 +31,16 @@ experiment: setup
 		reports/experiments/$(NAME)/
 	git checkout HEAD -- params.yaml dvc.lock $(RESULTS)
 	dvc checkout
+
+# `make sweep KEY=expert.alpha VALUES="0 0.25 0.5 0.75 1" [FOLD=hotel]`: one archived
+# experiment per value, named <last part of KEY>-<value>[-<FOLD>], on FOLD only if given;
+# the report's reports/sweeps.md and sweeps.png read them.
+sweep: setup
+	test -n "$(KEY)" -a -n "$(VALUES)" || { echo 'make sweep needs KEY=<param> VALUES="<v> ..."'; exit 1; }
+	for value in $(VALUES); do \
+		$(MAKE) experiment NAME=$(lastword $(subst ., ,$(KEY)))-$$value$(if $(FOLD),-$(FOLD)) \
+			SET="-S $(KEY)=$$value $(if $(FOLD),-S 'folds=[$(FOLD)]')" || exit 1; \
+	done
 
 # The legacy (leaking) protocol, and Table II's clustering on trajectory endpoints.
 legacy:

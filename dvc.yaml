@@ -264,3 +264,7 @@ stages:
           cache: false
       - reports/fig2_radar.png:
           cache: false
+      - reports/sweeps.md:
+          cache: false
+      - reports/sweeps.png:
+          cache: false

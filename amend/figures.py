@@ -1,4 +1,4 @@
-"""Figures: cluster projections and mean futures (cluster stage), the Fig. 2 radar (report)."""
+"""Figures: cluster projections, mean futures (cluster stage); Fig. 2 radar, sweeps (report)."""
 
 from __future__ import annotations
 
@@ -10,6 +10,7 @@ matplotlib.use("Agg")  # files only, no display
 
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from sklearn.decomposition import PCA  # noqa: E402
 
@@ -57,6 +58,25 @@ def expert_radar(fde: np.ndarray, title: str) -> Figure:
     axes.set_xticks(angles, [f"cluster {c}" for c in range(n_clusters)])
     axes.set_title(title)
     axes.legend(loc="lower right", fontsize="small")
+    return figure
+
+
+def sweep_figure(panels: dict[str, list[pd.DataFrame]], columns: tuple[str, ...]) -> Figure:
+    """Test minFDE against each swept parameter: a panel per parameter, a line per column.
+
+    panels: {parameter: its sweeps (``report.sweep_groups``)}; a panel without one says so.
+    """
+    figure, axes = plt.subplots(1, len(panels), figsize=(5 * len(panels), 4), squeeze=False)
+    for ax, (key, groups) in zip(axes[0], panels.items(), strict=True):
+        for group in groups:
+            for column in columns:
+                label = f"{column} ({group['folds'].iloc[0]})"
+                ax.plot(group[key].astype(float), group[column], marker="o", label=label)
+        ax.set(xlabel=key, ylabel="test minFDE20 (m)")
+        if groups:
+            ax.legend(fontsize="small")
+        else:
+            ax.text(0.5, 0.5, "no sweep archived", ha="center", transform=ax.transAxes)
     return figure
 
 

@@ -1,15 +1,20 @@
-"""Stage ``report``: fold metrics -> summary.json, Tables I–III, Fig. 2; summary to MLflow."""
+"""Stage ``report``: fold metrics -> summary.json, Tables I–III, Fig. 2, sweeps; to MLflow."""
 
 import mlflow
 
 from amend.config import flatten
-from amend.figures import expert_radar, save_figure
+from amend.figures import expert_radar, save_figure, sweep_figure
 from amend.io import atomic_path, read_csv, read_json, write_csv, write_json
 from amend.report import (
+    SWEEP_ROWS,
+    SWEPT,
     fde_matrix,
     flat_metrics,
     merge_fold,
     summarise,
+    sweep_groups,
+    sweep_table,
+    sweeps_markdown,
     table1,
     table1_markdown,
     table2,
@@ -30,10 +35,15 @@ if __name__ == "__main__":
     }
     setup = flatten(params, "cluster", "expert", "route")
     summary = summarise(per_fold, params.data.derivative, setup)
-    runs = {"this run": summary} | {
-        f"experiment {path.parent.name}": read_json(path)
+    archived = {
+        path.parent.name: {
+            "summary": read_json(path),
+            "val": {f.stem: read_json(f) for f in sorted((path.parent / "val").glob("*.json"))},
+        }
         for path in sorted(args.experiments.glob("*/summary.json"))
     }
+    runs = {"this run": summary} | {f"experiment {k}": v["summary"] for k, v in archived.items()}
+    sweeps = sweep_table(archived)
     fig2_fold = FIG2_FOLD if FIG2_FOLD in params.folds else params.folds[0]
     context = tracking(params)
     with stage_run(context, "report", None, {}):
@@ -44,6 +54,7 @@ if __name__ == "__main__":
             "table1.md": table1_markdown(first, summary),
             "table2.md": table2_markdown(table2(runs), summary),
             "table3.md": table3_markdown(table3(per_fold, summary), summary),
+            "sweeps.md": sweeps_markdown(sweeps),
         }
         for name, text in pages.items():
             with atomic_path(args.reports / name) as tmp:
@@ -51,8 +62,11 @@ if __name__ == "__main__":
         matrix = fde_matrix(read_csv(args.matrices / f"{fig2_fold}.csv"))
         title = f"Per-expert minFDE (m) on each cluster split, {fig2_fold} test set"
         save_figure(expert_radar(matrix, title), args.reports / "fig2_radar.png")
+        panels = {key: sweep_groups(sweeps, key) for key in SWEPT}
+        columns = tuple(f"{row}_fde" for row in SWEEP_ROWS)
+        save_figure(sweep_figure(panels, columns), args.reports / "sweeps.png")
         metrics = flat_metrics({k: summary[k] for k in ("mean", "weighted")})
         mlflow.log_metrics(metrics)
-        for name in (*pages, "table1.csv", "fig2_radar.png"):
+        for name in (*pages, "table1.csv", "fig2_radar.png", "sweeps.png"):
             mlflow.log_artifact(str(args.reports / name), "reports")
     log_to_parent(context, flatten(params), metrics)

@@ -4,6 +4,9 @@ from amend.report import (
     flat_metrics,
     merge_fold,
     summarise,
+    sweep_groups,
+    sweep_table,
+    sweeps_markdown,
     table1,
     table1_markdown,
     table2,
@@ -117,3 +120,33 @@ def test_a_method_missing_from_a_fold_has_no_fold_mean():
         "Traj++ EWTA",
         "AMEND",
     }
+
+
+def _sweep_run(alpha: float, val_top5_fde: float, folds=AMEND_FOLDS, basis="latent") -> dict:
+    summary = summarise(folds, "backward", {**SETUP, "expert.alpha": alpha, "cluster.basis": basis})
+    val = {fold: {"amend": {"top5": {"ade": 0.1, "fde": val_top5_fde}}} for fold in folds}
+    return {"summary": summary, "val": val}
+
+
+def test_sweeps_group_runs_that_differ_in_alpha_only_and_mark_the_lowest_validation_score():
+    hotel = {"hotel": AMEND_FOLDS["eth"]}
+    runs = {
+        "alpha-1": _sweep_run(1.0, 0.7),
+        "alpha-0": _sweep_run(0.0, 0.9),
+        "alpha-0.5": _sweep_run(0.5, 0.4),
+        "basis-trajectory": _sweep_run(0.5, 0.1, basis="trajectory"),  # no sweep of its own
+        "alpha-0-hotel": _sweep_run(0.0, 0.2, folds=hotel),  # other folds: another sweep
+        "ewta-only": {"summary": summarise(PER_FOLD, "backward"), "val": {}},  # no AMEND
+    }
+    table = sweep_table(runs)
+    assert "ewta-only" not in set(table.experiment)
+    assert table.set_index("experiment").val_top5["alpha-0.5"] == pytest.approx(0.5)
+    (alpha,) = sweep_groups(table, "expert.alpha")
+    assert alpha.experiment.tolist() == ["alpha-0", "alpha-0.5", "alpha-1"]
+    assert alpha["folds"].iloc[0] == "eth+univ"
+    # test All FDE of AMEND: _block(0.5) gives 0.5 on both folds
+    assert alpha["all_fde"].tolist() == pytest.approx([0.5, 0.5, 0.5])
+    assert sweep_groups(table, "cluster.n_clusters") == []
+    text = sweeps_markdown(table)
+    assert "| 0.500 ◀ |" in text and text.count("◀") == 2  # the legend and the one mark
+    assert "No archived experiments vary it yet." in text  # the C section

@@ -55,11 +55,18 @@ class EWTA(nn.Module):
 
     def feature(self, batch: Batch) -> torch.Tensor:
         """[input0, h0], the 232 numbers CFTP's contrastive head and FEND use."""
-        return torch.cat(self.decoder.start(self.encode(batch), batch.x_hist[:, -1]), dim=-1)
+        return self.feature_of(self.encode(batch), batch)
+
+    def feature_of(self, latent: torch.Tensor, batch: Batch) -> torch.Tensor:
+        return torch.cat(self.decoder.start(latent, batch.x_hist[:, -1]), dim=-1)
 
     def trajectories(self, batch: Batch) -> torch.Tensor:
         """Positions relative to the current one, agent frame, metres: (B, K, T_pred, 2)."""
-        velocity = self.decoder(self.encode(batch), batch.x_hist[:, -1])
+        return self.decode(self.encode(batch), batch)
+
+    def decode(self, latent: torch.Tensor, batch: Batch) -> torch.Tensor:
+        """``trajectories`` from an encoded latent (B, 64)."""
+        velocity = self.decoder(latent, batch.x_hist[:, -1])
         return torch.cumsum(velocity, dim=2) * DT_S  # single integrator from 0
 
     def predict(self, batch: Batch) -> torch.Tensor:
