@@ -30,7 +30,7 @@ experiment: setup
 	cp -r metrics/summary.json metrics/folds metrics/val $(filter reports/%,$(RESULTS)) dvc.lock \
 		reports/experiments/$(NAME)/
 	git checkout HEAD -- params.yaml dvc.lock $(RESULTS)
-	dvc checkout
+	dvc checkout --allow-missing
 
 # `make sweep KEY=expert.alpha VALUES="0 0.25 0.5 0.75 1" [FOLD=hotel]`: one archived
 # experiment per value, named <last part of KEY>-<value>[-<FOLD>], on FOLD only if given;

@@ -39,7 +39,7 @@ class DataConfig(_Section):
 class BackboneConfig(_Section):
     """DESIGN §4: which backbone (by registry name) and its free sizes."""
 
-    name: Literal["ewta"] = "ewta"
+    name: Literal["ewta", "contrastive"] = "ewta"
     n_hypotheses: int = Field(20, ge=1)
     dropout: float = Field(0.25, ge=0, lt=1)
 

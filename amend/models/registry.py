@@ -11,6 +11,7 @@ from torch import nn
 from amend.config import BackboneConfig
 from amend.data.batches import Batch
 from amend.io import load_checkpoint
+from amend.models.contrastive import Contrastive
 from amend.models.ewta import EWTA
 
 
@@ -23,7 +24,7 @@ class Backbone(Protocol):
     def loss(self, batch: Batch, n: int) -> torch.Tensor: ...  # (B,) per-sample loss
 
 
-BACKBONES: dict[str, type[nn.Module]] = {"ewta": EWTA}
+BACKBONES: dict[str, type[nn.Module]] = {"ewta": EWTA, "contrastive": Contrastive}
 
 
 def build_backbone(cfg: BackboneConfig) -> nn.Module:
