@@ -62,6 +62,134 @@ stages:
             x: epoch
             y: val_fde
 
+  baseline:
+    matrix:
+      fold: ${folds}
+      method: ${baselines.methods}
+    cmd: >-
+      python -m stages.baseline --fold ${item.fold} --method ${item.method}
+      --data data/folds/${item.fold} --model models/baseline/${item.fold}/${item.method}.pt
+      --metrics metrics/folds/${item.fold}/${item.method}.json
+      --plots plots/baseline/${item.fold}/${item.method}.csv
+    deps:
+      - data/folds/${item.fold}
+      - stages/baseline.py
+      - stages/pretrain.py
+      - amend/data/batches.py
+      - amend/models
+      - amend/losses.py
+      - amend/train.py
+      - amend/metrics.py
+      - amend/io.py
+    params:
+      - seed
+      - data.augment_rotation_deg
+      - backbone.n_hypotheses
+      - backbone.dropout
+      - train
+      - baselines.train.${item.method}
+    outs:
+      - models/baseline/${item.fold}/${item.method}.pt
+    metrics:
+      - metrics/folds/${item.fold}/${item.method}.json:
+          cache: false
+    plots:
+      - plots/baseline/${item.fold}/${item.method}.csv:
+          cache: false
+          x: epoch
+          y: val_fde
+
+  fend-autoencoder:
+    foreach: ${folds}
+    do:
+      cmd: >-
+        python -m stages.fend_autoencoder --fold ${item} --data data/folds/${item}
+        --model models/fend/${item}/autoencoder.pt --plots plots/fend/${item}/autoencoder.csv
+      deps:
+        - data/folds/${item}
+        - stages/fend_autoencoder.py
+        - stages/pretrain.py
+        - amend/models/fend.py
+        - amend/data/batches.py
+        - amend/train.py
+        - amend/io.py
+      params:
+        - seed
+        - train
+        - fend.autoencoder_samples
+        - fend.autoencoder_train
+      outs:
+        - models/fend/${item}/autoencoder.pt
+      plots:
+        - plots/fend/${item}/autoencoder.csv:
+            cache: false
+            x: epoch
+            y: val_loss
+
+  fend-classes:
+    foreach: ${folds}
+    do:
+      cmd: >-
+        python -m stages.fend_classes --fold ${item} --data data/folds/${item}
+        --autoencoder models/fend/${item}/autoencoder.pt --out models/fend/${item}/classes.npz
+        --metrics metrics/fend/${item}.json
+      deps:
+        - data/folds/${item}
+        - models/fend/${item}/autoencoder.pt
+        - stages/fend_classes.py
+        - amend/models/fend.py
+        - amend/moe/clustering.py
+        - amend/data/batches.py
+        - amend/train.py
+        - amend/io.py
+      params:
+        - seed
+        - train.eval_batch_size
+        - fend.granularities
+        - fend.n_init
+      outs:
+        - models/fend/${item}/classes.npz
+      metrics:
+        - metrics/fend/${item}.json:
+            cache: false
+
+  fend:
+    foreach: ${folds}
+    do:
+      cmd: >-
+        python -m stages.fend --fold ${item} --data data/folds/${item}
+        --classes models/fend/${item}/classes.npz --model models/fend/${item}/fend.pt
+        --metrics metrics/folds/${item}/fend.json --plots plots/fend/${item}/fend.csv
+      deps:
+        - data/folds/${item}
+        - models/fend/${item}/classes.npz
+        - stages/fend.py
+        - stages/pretrain.py
+        - amend/data/batches.py
+        - amend/models
+        - amend/losses.py
+        - amend/train.py
+        - amend/metrics.py
+        - amend/io.py
+      params:
+        - seed
+        - data.augment_rotation_deg
+        - backbone.n_hypotheses
+        - backbone.dropout
+        - train
+        - fend.epochs
+        - fend.train
+      outs:
+        - models/fend/${item}/fend.pt
+      metrics:
+        - metrics/folds/${item}/fend.json:
+            cache: false
+      plots:
+        - plots/fend/${item}/fend.csv:
+            cache: false
+            x: epoch
+            y: val_fde
+
   cluster:
     foreach: ${folds}
     do:

@@ -43,5 +43,19 @@ expert:  # DESIGN §5.3, paper eq. 1
 route:  # which selection is the headline AMEND row
   method: router  # router | cluster
 
+baselines:  # DESIGN §7: Table I's other rows, each trained like the backbone (baseline@)
+  methods: [trajectron, contrastive]
+  train:  # per method, the train keys its own schedule changes ({} = none)
+    trajectron: {lr_decay: 0.9999}  # Trajectron++: x0.9999 per step
+    contrastive: {}
+
+fend:  # DESIGN §7: FEND re-implemented on ETH-UCY (fend-autoencoder -> fend-classes -> fend)
+  granularities: [20, 50, 100]  # K-means class counts on the autoencoder codes
+  n_init: 3
+  autoencoder_samples: 8192  # seeded random subsets of train and val the autoencoder fits
+  autoencoder_train: {max_steps: 600, stop_patience: 2}
+  epochs: 25
+  train: {lr: 3.0e-3, lr_decay: 0.9999}  # FEND's schedule: train keys it changes
+
 tracking:
   experiment: amend

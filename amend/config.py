@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import Literal
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 FOLDS = ("eth", "hotel", "univ", "zara1", "zara2")
 Fold = Literal["eth", "hotel", "univ", "zara1", "zara2"]
@@ -39,7 +39,7 @@ class DataConfig(_Section):
 class BackboneConfig(_Section):
     """DESIGN §4: which backbone (by registry name) and its free sizes."""
 
-    name: Literal["ewta", "contrastive"] = "ewta"
+    name: Literal["ewta", "trajectron_cvae", "contrastive", "fend"] = "ewta"
     n_hypotheses: int = Field(20, ge=1)
     dropout: float = Field(0.25, ge=0, lt=1)
 
@@ -78,6 +78,73 @@ class RouteConfig(_Section):
     method: Literal["router", "cluster"] = "router"
 
 
+TrainOverrides = dict[str, float | int]  # keys of the train section and their new values
+
+
+def _check_train_overrides(overrides: TrainOverrides, prefix: str) -> None:
+    """Validate changes to the train section; errors name ``prefix``.<key>."""
+    try:
+        TrainConfig(**overrides)
+    except ValidationError as exc:
+        raise ValueError(
+            "; ".join(_describe(e, TrainConfig, prefix) for e in exc.errors())
+        ) from None
+
+
+Baseline = Literal["trajectron", "contrastive"]
+BASELINE_BACKBONES: dict[str, str] = {"trajectron": "trajectron_cvae", "contrastive": "contrastive"}
+
+
+class BaselinesConfig(_Section):
+    """DESIGN §7: the Table I rows besides EWTA and AMEND, one ``baseline@`` stage each.
+
+    train: per method, the keys of the ``train`` section it changes (its own schedule);
+    every listed method needs an entry, ``{}`` for none.
+    """
+
+    methods: list[Baseline] = Field(
+        default_factory=lambda: ["trajectron", "contrastive"], min_length=1
+    )
+    train: dict[Baseline, TrainOverrides] = Field(
+        default_factory=lambda: {"trajectron": {"lr_decay": 0.9999}, "contrastive": {}}
+    )
+
+    @model_validator(mode="after")
+    def _train_entries_are_train_keys(self) -> BaselinesConfig:
+        for method in self.methods:
+            if method not in self.train:
+                raise ValueError(
+                    f"baselines.train.{method}: missing; give {{}} to keep the train section"
+                )
+        for method, overrides in self.train.items():
+            _check_train_overrides(overrides, f"baselines.train.{method}")
+        return self
+
+
+class FendConfig(_Section):
+    """DESIGN §7: FEND, re-implemented on ETH-UCY (stages fend-autoencoder, fend-classes,
+    fend). ``train`` and ``autoencoder_train`` change keys of the train section."""
+
+    granularities: list[int] = Field(default_factory=lambda: [20, 50, 100], min_length=1)
+    n_init: int = Field(3, ge=1)  # K-means restarts per granularity
+    autoencoder_samples: int = Field(8192, ge=1)  # seeded random train and val subsets
+    epochs: int = Field(25, ge=1)
+    train: TrainOverrides = Field(default_factory=lambda: {"lr": 3e-3, "lr_decay": 0.9999})
+    autoencoder_train: TrainOverrides = Field(
+        default_factory=lambda: {"max_steps": 600, "stop_patience": 2}
+    )
+
+    @model_validator(mode="after")
+    def _valid(self) -> FendConfig:
+        if min(self.granularities) < 2:
+            raise ValueError(
+                f"fend.granularities: each needs >= 2 classes, got {self.granularities}"
+            )
+        _check_train_overrides(self.train, "fend.train")
+        _check_train_overrides(self.autoencoder_train, "fend.autoencoder_train")
+        return self
+
+
 class TrackingConfig(_Section):
     experiment: str = Field("amend", min_length=1)
 
@@ -91,11 +158,12 @@ class Params(_Section):
     cluster: ClusterConfig = ClusterConfig()
     expert: ExpertConfig = ExpertConfig()
     route: RouteConfig = RouteConfig()
+    baselines: BaselinesConfig = BaselinesConfig()
+    fend: FendConfig = FendConfig()
     tracking: TrackingConfig = TrackingConfig()
 
 
-def _allowed_keys(loc: tuple) -> list[str]:
-    model: type[BaseModel] = Params
+def _allowed_keys(loc: tuple, model: type[BaseModel]) -> list[str]:
     for part in loc[:-1]:
         annotation = model.model_fields[part].annotation
         if not (isinstance(annotation, type) and issubclass(annotation, BaseModel)):
@@ -104,11 +172,15 @@ def _allowed_keys(loc: tuple) -> list[str]:
     return sorted(model.model_fields)
 
 
-def _describe(error: dict) -> str:
+def _describe(error: dict, model: type[BaseModel] | None = None, prefix: str = "") -> str:
+    """One line naming the key (``prefix`` before the error's location) and the problem."""
     loc = tuple(error["loc"])
-    key = ".".join(str(part) for part in loc)
+    key = ".".join(str(part) for part in (prefix, *loc) if part != "")
     if error["type"] == "extra_forbidden":
-        return f"{key}: unknown key; allowed keys here: {', '.join(_allowed_keys(loc))}"
+        allowed = ", ".join(_allowed_keys(loc, model or Params))
+        return f"{key}: unknown key; allowed keys here: {allowed}"
+    if error["type"] == "value_error":  # a validator's own message names its keys
+        return str(error["ctx"]["error"])
     return f"{key}: {error['msg']} (got {error['input']!r})"
 
 
@@ -123,6 +195,11 @@ def parse_params(raw: object, source: str = "params") -> Params:
 
 def load_params(path: Path) -> Params:
     return parse_params(yaml.safe_load(path.read_text()), source=str(path))
+
+
+def train_with(train: TrainConfig, overrides: TrainOverrides) -> TrainConfig:
+    """The train section with a schedule's changes (validated when params were loaded)."""
+    return train.model_copy(update=overrides)
 
 
 def flatten(params: Params, *sections: str) -> dict[str, object]:

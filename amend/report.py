@@ -10,22 +10,31 @@ from amend.metrics import TOP_PERCENTS, aggregate_folds, relative
 
 ROWS = tuple(f"top{p}" for p in TOP_PERCENTS) + ("all", "var97")
 METHOD_NAMES = {
+    "trajectron": "Traj++ (CVAE)",
     "ewta": "Traj++ EWTA",
+    "contrastive": "Contrastive (CFTP)",
+    "fend": "FEND (re-implemented)",
     "amend": "AMEND",
     "amend_router": "AMEND, router",
     "amend_cluster": "AMEND, cluster-based routing (eq. 3)",
     "amend_random": "AMEND, random routing",
     "amend_oracle": "AMEND, oracle routing (upper bound)",
 }
-TABLE1_METHODS = ("ewta", "amend")  # the variants are Table II's rows
+TABLE1_METHODS = (
+    "trajectron",
+    "ewta",
+    "contrastive",
+    "fend",
+    "amend",
+)  # the variants are Table II's rows
 ROUTING = "routing_accuracy"  # the Table III block of a fold's metrics: {selection: {ade, fde}}
 # DESIGN §6: the paper's Table I, 5-fold average as published, (minADE20, minFDE20).
 PAPER_TABLE1 = {
-    "Traj++": {"top1": (0.58, 1.23), "top3": (0.65, 1.42), "all": (0.21, 0.41),
-               "var97": (0.78, 1.97)},
+    "Traj++ (CVAE)": {"top1": (0.58, 1.23), "top3": (0.65, 1.42), "all": (0.21, 0.41),
+                      "var97": (0.78, 1.97)},
     "Traj++ EWTA": {"top1": (0.45, 0.89), "top3": (0.47, 0.99), "top5": (0.43, 0.89),
                     "all": (0.18, 0.32), "var97": (0.55, 1.18)},
-    "contrastive": {"top1": (0.45, 0.81), "top3": (0.48, 0.99), "top5": (0.44, 0.88),
+    "Contrastive (CFTP)": {"top1": (0.45, 0.81), "top3": (0.48, 0.99), "top5": (0.44, 0.88),
                     "all": (0.18, 0.32), "var97": (0.56, 1.18)},
     "FEND": {"top1": (0.38, 0.74), "top3": (0.40, 0.85), "top5": (0.37, 0.76),
              "all": (0.17, 0.32)},

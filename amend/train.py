@@ -98,6 +98,16 @@ def trajectory_validation(
     return validate
 
 
+def loss_validation(val: Batch, batch_size: int) -> Validate:
+    """The model's own mean loss on the validation split (n = 1): val_score = val_loss."""
+
+    def validate(model: nn.Module) -> dict[str, float]:
+        loss = infer(model, lambda batch: model.loss(batch, 1), val, batch_size).mean().item()
+        return {"val_loss": loss, "val_score": loss}
+
+    return validate
+
+
 def _shuffled(
     train: Batch, batch_size: int, generator: torch.Generator, augment_deg: int
 ) -> Iterator[tuple[Batch, torch.Tensor]]:
@@ -146,13 +156,17 @@ def fit(
     n_start: int,
     augment_deg: int = 0,
     weights: torch.Tensor | None = None,
+    n_schedule: Callable[[int], int] | None = None,
+    epoch_start: Callable[[int], None] | None = None,
     on_epoch: Callable[[Epoch], None] | None = None,
 ) -> FitResult:
     """Train ``model`` with EWTA from n = ``n_start``; return the best validation weights.
 
     ``model.loss(batch, n)`` gives per-sample losses (a model without hypotheses ignores n;
     n_start = 1 then only leaves the stopping rule). weights: optional (N_train,)
-    per-sample loss weights; a weight-0 sample has no effect.
+    per-sample loss weights; a weight-0 sample has no effect. n_schedule: n as a function
+    of the epoch (from 1), replacing the plateau rule (FEND). epoch_start: called with the
+    epoch before it trains.
     """
     torch.manual_seed(seed)  # dropout
     generator = torch.Generator().manual_seed(seed)  # order and augmentation
@@ -165,6 +179,10 @@ def fit(
         raise ValueError(f"{len(train)} training samples make no batch of {cfg.batch_size}")
     for epoch in range(1, math.ceil(cfg.max_steps / per_epoch) + 1):
         start = time.perf_counter()
+        if n_schedule is not None:
+            n = n_schedule(epoch)
+        if epoch_start is not None:
+            epoch_start(epoch)
         lr = optimizer.param_groups[0]["lr"]
         with tqdm(total=per_epoch, desc=f"epoch {epoch}", leave=False, mininterval=1) as bar:
             steps = _shuffled(train, cfg.batch_size, generator, augment_deg)
@@ -180,7 +198,7 @@ def fit(
             best_state = copy.deepcopy(model.state_dict())
             continue
         stale += 1
-        if n > 1 and stale >= cfg.ewta_patience:
+        if n > 1 and stale >= cfg.ewta_patience and n_schedule is None:
             n, stale = next_n(n), 0
         elif n == 1 and stale >= cfg.stop_patience:
             break

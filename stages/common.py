@@ -30,16 +30,20 @@ THREADS = 2  # benchmarks/train_speed.py: 2 threads beat 1 on the 2-core machine
 
 
 def parse_args(description: str, *arguments: str) -> tuple[argparse.Namespace, Params]:
-    """Parse ``--name value`` arguments (paths as Path, ``--fold`` as str); load params."""
+    """Parse ``--name value`` arguments (paths as Path, ``--fold`` and ``--method`` as
+    str, each checked against params.yaml); load params."""
     logging.basicConfig(level=logging.INFO, format="%(levelname)s %(name)s: %(message)s")
     parser = argparse.ArgumentParser(description=description)
     for argument in arguments:
-        kind = str if argument == "fold" else Path
+        kind = str if argument in ("fold", "method") else Path
         parser.add_argument(f"--{argument}", required=True, type=kind)
     args = parser.parse_args()
     params = load_params(PARAMS)
     if getattr(args, "fold", None) is not None and args.fold not in params.folds:
         raise SystemExit(f"--fold {args.fold}: not in params.yaml folds {params.folds}")
+    methods = params.baselines.methods
+    if getattr(args, "method", None) is not None and args.method not in methods:
+        raise SystemExit(f"--method {args.method}: not in params.yaml baselines.methods {methods}")
     return args, params
 
 

@@ -7,7 +7,15 @@ from pathlib import Path
 import pytest
 import yaml
 
-from amend.config import FOLDS, ConfigError, Params, flatten, load_params, parse_params
+from amend.config import (
+    FOLDS,
+    ConfigError,
+    Params,
+    flatten,
+    load_params,
+    parse_params,
+    train_with,
+)
 
 
 def test_repo_params_yaml_loads_with_the_documented_values(repo: Path) -> None:
@@ -40,6 +48,11 @@ def test_params_are_frozen() -> None:
         ({"expert": {"alhpa": 0.3}}, "expert.alhpa", ["alpha", "init"]),
         ({"dataa": {}}, "dataa", ["cluster", "data", "expert", "folds", "seed", "tracking"]),
         ({"data": {"radius": 3.0}}, "data.radius", ["min_history", "radius_m"]),
+        (
+            {"baselines": {"train": {"trajectron": {"lr_dcay": 0.9}, "contrastive": {}}}},
+            "baselines.train.trajectron.lr_dcay",
+            ["lr", "lr_decay", "max_steps"],
+        ),
     ],
 )
 def test_unknown_key_is_named_with_the_allowed_keys(raw: dict, key: str, allowed: list) -> None:
@@ -75,6 +88,16 @@ def test_every_bad_key_is_reported_at_once() -> None:
         ({"data": {"min_history": 1}}, "data.min_history"),
         ({"data": {"min_history": 9}}, "data.min_history"),
         ({"folds": []}, "folds"),
+        ({"baselines": {"methods": ["ewta"]}}, "baselines.methods"),  # a baseline, not the backbone
+        ({"baselines": {"methods": []}}, "baselines.methods"),
+        ({"backbone": {"name": "lstm"}}, "backbone.name"),
+        ({"fend": {"granularities": [20, 1]}}, "fend.granularities"),
+        ({"fend": {"autoencoder_train": {"max_steps": 0}}}, "fend.autoencoder_train.max_steps"),
+        ({"baselines": {"methods": ["contrastive"], "train": {}}}, "baselines.train.contrastive"),
+        (
+            {"baselines": {"train": {"trajectron": {"lr_decay": 2.0}, "contrastive": {}}}},
+            "baselines.train.trajectron.lr_decay",
+        ),
     ],
 )
 def test_bad_value_is_named(raw: dict, key: str) -> None:
@@ -103,6 +126,16 @@ def test_load_params_names_the_file(tmp_path: Path) -> None:
         load_params(path)
     assert str(path) in str(error.value)
     assert "expert.alpha" in str(error.value)
+
+
+def test_a_baseline_schedule_changes_only_its_train_keys(repo: Path) -> None:
+    params = load_params(repo / "params.yaml")
+    trajectron = train_with(params.train, params.baselines.train["trajectron"])
+    assert trajectron.lr_decay == 0.9999  # DESIGN §7
+    assert trajectron.model_dump() == {**params.train.model_dump(), "lr_decay": 0.9999}
+    assert train_with(params.train, params.baselines.train["contrastive"]) == params.train
+    fend = train_with(params.train, params.fend.train)
+    assert (fend.lr, fend.lr_decay, fend.batch_size) == (3e-3, 0.9999, 256)
 
 
 def test_flatten_gives_section_dot_key_names() -> None:

@@ -3,7 +3,21 @@ import math
 import pytest
 import torch
 
-from amend.losses import difficulty_contrastive_loss, ewta_loss
+from amend.losses import (
+    categorical_kl,
+    class_contrastive_loss,
+    concentrations,
+    difficulty_contrastive_loss,
+    ewta_loss,
+    exp_anneal,
+    free_bits_kl,
+    gaussian2d_log_prob,
+    integrate_positions,
+    mutual_information,
+    prototypical_loss,
+    sigmoid_anneal,
+    velocity_covariance,
+)
 
 
 def _offset_hypotheses(k: int = 20, t: int = 12) -> tuple[torch.Tensor, torch.Tensor]:
@@ -78,3 +92,90 @@ def test_contrastive_loss_is_invariant_to_batch_order_and_finite_without_kept_pa
     assert alone.tolist() == [0.0]
     (loss.sum() + alone.sum()).backward()
     assert torch.isfinite(features.grad).all()
+
+
+def test_annealers_on_hand_worked_values():
+    # KL weight 0 -> 100, centre 400, width 400 / 4 = 100 steps
+    assert sigmoid_anneal(400, 0.0, 100.0, center=400, divisor=4) == pytest.approx(50.0)
+    expected = 100 / (1 + math.exp(-1))  # one width past the centre
+    assert sigmoid_anneal(500, 0.0, 100.0, center=400, divisor=4) == pytest.approx(expected)
+    assert sigmoid_anneal(0, 0.0, 100.0, center=400, divisor=4) == pytest.approx(1.7986, abs=1e-3)
+    assert exp_anneal(0, 2.0, 0.05, rate=0.997) == 2.0
+    assert exp_anneal(1, 2.0, 0.05, rate=0.997) == pytest.approx(0.05 + 1.95 * 0.997)
+    assert exp_anneal(10**5, 2.0, 0.05, rate=0.997) == pytest.approx(0.05)
+
+
+def test_gaussian2d_log_prob_on_hand_worked_values():
+    mean = torch.tensor([1.0, -1.0])
+    # unit covariance at the mean: -log(2 pi)
+    assert gaussian2d_log_prob(mean, torch.eye(2), mean) == pytest.approx(-math.log(2 * math.pi))
+    # cov [[4, 2], [2, 2]], det 4, inverse [[0.5, -0.5], [-0.5, 1]]; d = (2, 0): d'S^-1 d = 2
+    cov = torch.tensor([[4.0, 2.0], [2.0, 2.0]])
+    x = mean + torch.tensor([2.0, 0.0])
+    expected = -math.log(2 * math.pi) - 0.5 * math.log(4.0) - 0.5 * 2.0
+    assert gaussian2d_log_prob(mean, cov, x) == pytest.approx(expected)
+
+
+def test_single_integrator_accumulates_means_and_covariances():
+    # sigma_x = 2, sigma_y = 1, rho = 0.5: cov [[4, 1], [1, 1]] at every step
+    log_sigma = torch.tensor([math.log(2.0), 0.0]).expand(3, 2)
+    cov = velocity_covariance(log_sigma, torch.full((3,), 0.5))
+    assert torch.allclose(cov[0], torch.tensor([[4.0, 1.0], [1.0, 1.0]]))
+    velocity = torch.tensor([[1.0, 0.0], [1.0, 0.0], [0.0, 2.0]])
+    mean, position_cov = integrate_positions(velocity, cov, dt=0.5)
+    assert torch.allclose(mean, torch.tensor([[0.5, 0.0], [1.0, 0.0], [1.0, 1.0]]))
+    # step t: t independent velocity steps, each dt^2 cov
+    for t in range(3):
+        assert torch.allclose(position_cov[t], (t + 1) * 0.25 * cov[0])
+
+
+def test_kl_is_zero_when_q_equals_p_and_matches_a_hand_worked_value():
+    logits = torch.randn(5, 25)
+    assert torch.allclose(categorical_kl(logits, logits), torch.zeros(5), atol=1e-6)
+    q = torch.tensor([[0.5, 0.5]]).log()
+    p = torch.tensor([[0.25, 0.75]]).log()
+    expected = 0.5 * math.log(0.5 / 0.25) + 0.5 * math.log(0.5 / 0.75)
+    assert categorical_kl(q, p).item() == pytest.approx(expected)
+
+
+def test_free_bits_raise_the_batch_mean_kl_to_its_floor_only():
+    assert free_bits_kl(torch.tensor([0.0, 0.1]), 0.07).item() == pytest.approx(0.07)
+    assert free_bits_kl(torch.tensor([0.1, 0.3]), 0.07).item() == pytest.approx(0.2)
+
+
+def test_mutual_information_of_the_batch():
+    same = torch.randn(1, 25).expand(8, 25)
+    assert mutual_information(same).item() == pytest.approx(0.0, abs=1e-6)
+    # two near one-hot rows on different values: H(mean) = log 2, mean H = 0
+    apart = torch.tensor([[50.0, 0.0], [0.0, 50.0]])
+    assert mutual_information(apart).item() == pytest.approx(math.log(2), abs=1e-6)
+
+
+def test_class_contrastive_loss_on_hand_worked_values():
+    features = torch.tensor([[1.0, 0.0], [1.0, 0.0], [0.0, 1.0]], dtype=torch.float64)
+    loss = class_contrastive_loss(features, torch.tensor([0, 0, 1]))
+    # anchor 0: its positive at logit 1 / 0.1 = 10, the negative at 0; scaled by 0.1 / 0.07
+    expected = math.log(1 + math.exp(-10)) / 0.7
+    assert loss[0].item() == pytest.approx(expected)
+    assert loss[1].item() == pytest.approx(expected)
+    assert loss[2].item() == 0.0  # a class of one: no positives
+
+
+def test_concentrations_on_hand_worked_values():
+    prototypes = torch.tensor([[0.0, 0.0], [10.0, 0.0], [20.0, 0.0]])
+    features = torch.tensor([[1.0, 0], [-1.0, 0], [10.5, 0], [9.5, 0], [20.25, 0], [19.75, 0]])
+    labels = torch.tensor([0, 0, 1, 1, 2, 2])
+    # mean distances 1, 0.5, 0.25 over log(2 + 10); percentiles 10/90 of (a/4, a/2, a)
+    # are 0.3a and 0.9a; clipped (0.3a, 0.5a, 0.9a), rescaled to mean 0.1
+    expected = torch.tensor([0.9, 0.5, 0.3]) * 0.1 / (1.7 / 3)
+    assert torch.allclose(concentrations(features, labels, prototypes), expected)
+
+
+def test_prototypical_loss_on_hand_worked_values():
+    prototypes = torch.eye(2, dtype=torch.float64)
+    phi = torch.tensor([0.1, 0.2], dtype=torch.float64)
+    features = torch.tensor([[1.0, 0.0], [1.0, 0.0]], dtype=torch.float64)
+    loss = prototypical_loss(features, torch.tensor([0, 1]), prototypes, phi)
+    # logits (1 / 0.1, 0 / 0.2) = (10, 0)
+    assert loss[0].item() == pytest.approx(math.log(1 + math.exp(-10)))
+    assert loss[1].item() == pytest.approx(math.log(math.exp(10) + 1))

@@ -216,6 +216,8 @@ def amend_run(reproduced: dict) -> dict:
     params["folds"] = ["hotel"]
     params["train"].update(max_steps=1, batch_size=1024)  # one epoch of 36 steps
     params["cluster"].update(n_clusters=2, n_init=1)
+    params["fend"].update(granularities=[2, 3], n_init=1, epochs=1, autoencoder_samples=512)
+    params["fend"]["autoencoder_train"] = {"max_steps": 1, "batch_size": 256}
     (root / "params.yaml").write_text(yaml.safe_dump(params))
     result = _check(_run([DVC, "repro", "report"], root, env, timeout=900))
     return {**reproduced, "params": params, "stdout": result.stdout}
@@ -248,6 +250,58 @@ def test_pretrain_through_dvc(amend_run: dict) -> None:
     pretrain = runs["pretrain@hotel"]
     assert [m.step for m in client.get_metric_history(pretrain.info.run_id, "val_fde")] == [1]
     assert pretrain.data.params["train.max_steps"] == "1"
+
+
+@pytest.mark.slow
+def test_baselines_through_dvc(amend_run: dict) -> None:
+    import json
+
+    from amend.config import BASELINE_BACKBONES
+    from amend.models.registry import BACKBONES, load_backbone
+
+    root, uri = amend_run["root"], amend_run["uri"]
+    ewta = json.loads((root / "metrics/folds/hotel/ewta.json").read_text())
+    for method in amend_run["params"]["baselines"]["methods"]:
+        assert f"Running stage 'baseline@hotel-{method}'" in amend_run["stdout"]
+        fold = json.loads((root / f"metrics/folds/hotel/{method}.json").read_text())
+        assert set(fold) == {"n_test", method} and fold["n_test"] == ewta["n_test"]
+        assert set(fold[method]) == set(ewta["ewta"])
+        assert len(pd.read_csv(root / f"plots/baseline/hotel/{method}.csv")) == 1
+        model = load_backbone(root / f"models/baseline/hotel/{method}.pt")
+        assert type(model) is BACKBONES[BASELINE_BACKBONES[method]]
+        summary = json.loads((root / "metrics/summary.json").read_text())
+        assert summary["mean"][method] == fold[method]  # one fold
+        run = {r.info.run_name: r for r in _runs(uri)}[f"baseline@hotel/{method}"]
+        assert run.data.params["backbone.name"] == BASELINE_BACKBONES[method]
+        assert run.data.tags["amend.part"] == method
+    table = pd.read_csv(root / "reports/table1.csv")
+    assert "Contrastive (CFTP)" in set(table.loc[table["scope"] == "hotel", "method"])
+
+
+@pytest.mark.slow
+def test_fend_stages_through_dvc(amend_run: dict) -> None:
+    import json
+
+    root, uri = amend_run["root"], amend_run["uri"]
+    for stage in ("fend-autoencoder", "fend-classes", "fend"):
+        assert f"Running stage '{stage}@hotel'" in amend_run["stdout"], stage
+    with np.load(root / "models/fend/hotel/classes.npz", allow_pickle=False) as classes:
+        labels = classes["train_labels"]
+    with np.load(root / "data/folds/hotel/train.npz", allow_pickle=False) as train:
+        assert labels.shape == (len(train["first"]), 2)
+    assert labels[:, 0].max() == 1 and labels[:, 1].max() == 2  # granularities 2 and 3
+    sizes = json.loads((root / "metrics/fend/hotel.json").read_text())
+    assert sizes["classes2"]["min_size"] + sizes["classes2"]["max_size"] == len(labels)
+    fold = json.loads((root / "metrics/folds/hotel/fend.json").read_text())
+    assert set(fold) == {"n_test", "fend"}
+    assert len(pd.read_csv(root / "plots/fend/hotel/autoencoder.csv")) == 1
+    table = pd.read_csv(root / "reports/table1.csv")
+    assert "FEND (re-implemented)" in set(table.loc[table["scope"] == "hotel", "method"])
+    runs = {r.info.run_name: r for r in _runs(uri)}
+    for name in ("fend-autoencoder@hotel", "fend-classes@hotel", "fend@hotel"):
+        assert runs[name].info.status == "FINISHED", name
+    assert runs["fend@hotel"].data.params["train.lr"] == "0.003"  # FEND's own schedule
+    assert runs["fend-autoencoder@hotel"].data.params["fend.autoencoder_samples"] == "512"
 
 
 @pytest.mark.slow
@@ -338,6 +392,8 @@ def _changed(root: Path, env: dict[str, str]) -> set[str]:
         ("route.method", "cluster", {"evaluate@hotel"}),
         ("cluster.n_clusters", 3, {f"{s}@hotel" for s in AMEND_STAGES[1:]}),
         ("cluster.basis", "trajectory", {"cluster@hotel"}),
+        ("fend.granularities", [2, 4], {"fend-classes@hotel"}),  # the autoencoder stays
+        ("fend.epochs", 2, {"fend@hotel"}),
     ],
 )
 def test_a_param_change_reruns_only_its_stages(amend_run, key, value, stages) -> None:

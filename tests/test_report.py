@@ -43,7 +43,7 @@ def test_table1_cells_and_relative_columns():
     assert eth["rel_top1"] == "4.0/4.0"  # Top 1 % / All = 2.0 / 0.5 and 4.0 / 1.0
     paper = table[(table.scope == "paper (5-fold)") & (table.method == "Traj++ EWTA")].iloc[0]
     assert paper["all"] == "0.18/0.32"
-    traj = table[(table.scope == "paper (5-fold)") & (table.method == "Traj++")].iloc[0]
+    traj = table[(table.scope == "paper (5-fold)") & (table.method == "Traj++ (CVAE)")].iloc[0]
     assert traj["top5"] == "–"  # the paper has no Top 5 % for Traj++
 
 

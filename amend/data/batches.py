@@ -27,7 +27,7 @@ class Batch:
     future: torch.Tensor  # (B, T_pred, 2) future positions, world frame, m
     heading_fixed: torch.Tensor  # (B,) bool, rotated by heading normalisation
     difficulty: torch.Tensor  # (B,) Kalman difficulty, m
-    label: torch.Tensor  # (B,) long class target (the router's c_best, DESIGN §5.5); -1 unset
+    label: torch.Tensor  # (B,) long class target (router's c_best), (B, G) FEND's classes; -1 unset
 
     def __len__(self) -> int:
         return len(self.first)

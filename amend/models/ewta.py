@@ -49,6 +49,7 @@ class EWTA(nn.Module):
         super().__init__()
         self.encoder = Encoder(cfg.dropout)
         self.decoder = EWTADecoder(Encoder.latent_dim, cfg.n_hypotheses)
+        self.n_start = cfg.n_hypotheses  # EWTA's n starts at K (amend.train.fit)
 
     def encode(self, batch: Batch) -> torch.Tensor:
         return self.encoder(batch)  # (B, 64)

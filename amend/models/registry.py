@@ -13,6 +13,8 @@ from amend.data.batches import Batch
 from amend.io import load_checkpoint
 from amend.models.contrastive import Contrastive
 from amend.models.ewta import EWTA
+from amend.models.fend import FEND
+from amend.models.trajectron import TrajectronCVAE
 
 
 class Backbone(Protocol):
@@ -24,7 +26,12 @@ class Backbone(Protocol):
     def loss(self, batch: Batch, n: int) -> torch.Tensor: ...  # (B,) per-sample loss
 
 
-BACKBONES: dict[str, type[nn.Module]] = {"ewta": EWTA, "contrastive": Contrastive}
+BACKBONES: dict[str, type[nn.Module]] = {
+    "ewta": EWTA,
+    "trajectron_cvae": TrajectronCVAE,
+    "contrastive": Contrastive,
+    "fend": FEND,
+}
 
 
 def build_backbone(cfg: BackboneConfig) -> nn.Module:

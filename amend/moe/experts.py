@@ -55,7 +55,7 @@ def train_expert(
         params.train,
         validate=trajectory_validation(val, params.train.eval_batch_size, weights["val"]),
         seed=params.seed,
-        n_start=params.backbone.n_hypotheses,
+        n_start=model.n_start,
         augment_deg=params.data.augment_rotation_deg,
         weights=weights["train"],
     )

@@ -1,0 +1,151 @@
+"""Trajectron++'s CVAE (DESIGN §7), the Table I "Traj++" row, behind the backbone interface."""
+
+from __future__ import annotations
+
+import torch
+from torch import nn
+from torch.distributions import OneHotCategorical, RelaxedOneHotCategorical
+
+from amend.config import BackboneConfig
+from amend.data import DT_S, T_PRED
+from amend.data.batches import Batch, to_world
+from amend.losses import (
+    categorical_kl,
+    exp_anneal,
+    free_bits_kl,
+    gaussian2d_log_prob,
+    integrate_positions,
+    mutual_information,
+    sigmoid_anneal,
+    velocity_covariance,
+)
+from amend.models.encoder import STATE_DIM, Encoder
+
+N_VALUES = 25  # one discrete latent variable with 25 values
+FUTURE_DIM = 32  # bidirectional LSTM over the future, per direction
+HIDDEN_DIM = 128  # decoder GRU
+LOG_LIKELIHOOD_MAX = 6.0  # per step
+KL_MIN = 0.07  # free bits
+MLP_DROPOUT = 0.1  # keep 0.9
+
+
+def _schedule(step: int) -> dict[str, float]:
+    """Trajectron++'s annealers at an optimiser step: KL weight, z-logit clip, temperature."""
+    return {
+        "kl_weight": sigmoid_anneal(step, 0.0, 100.0, center=400, divisor=4),
+        "logit_clip": sigmoid_anneal(step, 0.05, 5.0, center=300, divisor=5),
+        "temperature": exp_anneal(step, 2.0, 0.05, rate=0.997),
+    }
+
+
+def _centred(logits: torch.Tensor, clip: float | None) -> torch.Tensor:
+    """Logits with mean zero, clipped to ±clip during training (Trajectron++)."""
+    logits = logits - logits.mean(-1, keepdim=True)
+    return logits if clip is None else logits.clamp(-clip, clip)
+
+
+class TrajectronCVAE(nn.Module):
+    """x (the shared encoder's 64 numbers) → p(z | x); with the future, q(z | x, y); a GRU
+    decoder on [x, z] emits a bivariate Gaussian over the velocity at each step, fed its own
+    sample back, integrated to positions. ``step`` counts optimiser steps for the annealers.
+    """
+
+    def __init__(self, cfg: BackboneConfig):
+        super().__init__()
+        self.encoder = Encoder(cfg.dropout)
+        self.n_samples = cfg.n_hypotheses  # trajectories per prediction
+        self.n_start = 1  # no hypotheses: only the stopping rule of amend.train.fit applies
+        x_dim = Encoder.latent_dim
+        self.future_h0 = nn.Linear(STATE_DIM, FUTURE_DIM)
+        self.future_c0 = nn.Linear(STATE_DIM, FUTURE_DIM)
+        self.future = nn.LSTM(2, FUTURE_DIM, batch_first=True, bidirectional=True)
+        self.future_dropout = nn.Dropout(cfg.dropout)
+        self.prior = nn.Sequential(
+            nn.Linear(x_dim, 32), nn.ReLU(), nn.Dropout(MLP_DROPOUT), nn.Linear(32, N_VALUES)
+        )
+        self.posterior = nn.Linear(x_dim + 4 * FUTURE_DIM, N_VALUES)
+        self.action0 = nn.Linear(STATE_DIM, 2)
+        self.init_hidden = nn.Linear(x_dim + N_VALUES, HIDDEN_DIM)
+        self.cell = nn.GRUCell(x_dim + N_VALUES + 2, HIDDEN_DIM)
+        self.gaussian = nn.Linear(HIDDEN_DIM, 5)  # velocity mean (2), log σ (2), ρ (1)
+        self.register_buffer("step", torch.zeros((), dtype=torch.long))
+
+    def encode(self, batch: Batch) -> torch.Tensor:
+        return self.encoder(batch)  # (B, 64)
+
+    def encode_future(self, batch: Batch) -> torch.Tensor:
+        """[h, c] of both directions over the future positions (B, 128), for q(z | x, y)."""
+        current = batch.x_hist[:, -1]
+        zeros = current.new_zeros(len(current), FUTURE_DIM)  # the backward direction's start
+        h0 = torch.stack([self.future_h0(current), zeros])
+        c0 = torch.stack([self.future_c0(current), zeros])
+        _, (h, c) = self.future(batch.y, (h0, c0))
+        state = torch.cat([h[0], h[1], c[0], c[1]], dim=-1)
+        return self.future_dropout(state)
+
+    def decode(
+        self, x: torch.Tensor, z: torch.Tensor, current: torch.Tensor
+    ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """Per-step velocity Gaussians of the rollout: mean, log σ (B, T_pred, 2), ρ (B, T_pred)."""
+        zx = torch.cat([x, z], dim=-1)
+        h, action = self.init_hidden(zx), self.action0(current)
+        means, log_sigmas, corrs = [], [], []
+        for _ in range(T_PRED):
+            h = self.cell(torch.cat([zx, action], dim=-1), h)
+            out = self.gaussian(h)
+            mean, log_sigma, corr = out[:, :2], out[:, 2:4], torch.tanh(out[:, 4])
+            action = _sample(mean, log_sigma, corr)
+            means.append(mean)
+            log_sigmas.append(log_sigma)
+            corrs.append(corr)
+        return torch.stack(means, 1), torch.stack(log_sigmas, 1), torch.stack(corrs, 1)
+
+    def trajectories(self, batch: Batch) -> torch.Tensor:
+        """``n_samples`` draws, relative positions in the agent frame, m: (B, K, T_pred, 2).
+
+        As Trajectron++'s best-of-N: z from p(z | x) per trajectory, then every step's
+        velocity drawn from the rollout's Gaussians (a draw of its own, not the one fed
+        back to the decoder), integrated from 0.
+        """
+        k = self.n_samples
+        x = self.encode(batch).repeat_interleave(k, dim=0)
+        z = OneHotCategorical(logits=_centred(self.prior(x), None)).sample()
+        mean, log_sigma, corr = self.decode(x, z, batch.x_hist[:, -1].repeat_interleave(k, 0))
+        velocity = _sample(mean, log_sigma, corr)
+        return (torch.cumsum(velocity, dim=1) * DT_S).unflatten(0, (len(batch), k))
+
+    def predict(self, batch: Batch) -> torch.Tensor:
+        return to_world(self.trajectories(batch), batch.rot, batch.origin)  # (B, K, T_pred, 2)
+
+    def loss(self, batch: Batch, n: int) -> torch.Tensor:
+        """Per sample: −log p(y | x, z) + (KL weight × free-bits KL − I(x; z)) (B,).
+
+        z is a Gumbel-softmax draw from q(z | x, y); the KL bound and the mutual
+        information are batch terms, added to every sample so the mean is −ELBO. Counts an
+        optimiser step for the annealers when training. n (EWTA's) is unused.
+        """
+        schedule = _schedule(int(self.step))
+        if self.training:
+            self.step += 1
+        x = self.encode(batch)
+        p_logits = _centred(self.prior(x), schedule["logit_clip"])
+        q_logits = self.posterior(torch.cat([x, self.encode_future(batch)], dim=-1))
+        q_logits = _centred(q_logits, schedule["logit_clip"])
+        z = RelaxedOneHotCategorical(schedule["temperature"], logits=q_logits).rsample()
+        mean, log_sigma, corr = self.decode(x, z, batch.x_hist[:, -1])
+        position_mean, position_cov = integrate_positions(
+            mean, velocity_covariance(log_sigma, corr), DT_S
+        )
+        log_likelihood = gaussian2d_log_prob(position_mean, position_cov, batch.y)
+        log_likelihood = log_likelihood.clamp(max=LOG_LIKELIHOOD_MAX).sum(-1)  # (B,)
+        kl = free_bits_kl(categorical_kl(q_logits, p_logits), KL_MIN)
+        batch_terms = schedule["kl_weight"] * kl - mutual_information(p_logits)
+        return -log_likelihood + batch_terms
+
+
+def _sample(mean: torch.Tensor, log_sigma: torch.Tensor, corr: torch.Tensor) -> torch.Tensor:
+    """A reparameterised draw of the bivariate Gaussians: mean (..., 2) + L ε."""
+    sx, sy = log_sigma.exp().unbind(-1)
+    e1, e2 = torch.randn_like(mean).unbind(-1)
+    rest = (1 - corr * corr).clamp(min=1e-5).sqrt()
+    return mean + torch.stack([sx * e1, sy * (corr * e1 + rest * e2)], dim=-1)

@@ -1,0 +1,19 @@
+"""Stage ``baseline@{fold, method}``: a Table I baseline (DESIGN §7), trained and tested
+as the backbone is, its metrics under the method's name."""
+
+from amend.config import BASELINE_BACKBONES, BackboneConfig, train_with
+from amend.models.registry import build_backbone
+from stages.common import parse_args, seed_everything
+from stages.pretrain import load_fold, train_and_test
+
+if __name__ == "__main__":
+    args, params = parse_args(__doc__, "fold", "method", "data", "model", "metrics", "plots")
+    seed_everything(params.seed)
+    name = BASELINE_BACKBONES[args.method]
+    backbone = BackboneConfig(**{**params.backbone.model_dump(), "name": name})
+    model = build_backbone(backbone)
+    train_cfg = train_with(params.train, params.baselines.train[args.method])
+    splits = load_fold(args.data)
+    train_and_test(
+        args, params, model, backbone, train_cfg, splits, "baseline", args.method, args.method
+    )

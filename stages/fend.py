@@ -1,0 +1,41 @@
+"""Stage ``fend@<fold>``: FEND (DESIGN §7, steps 2–3) on the fold's pattern classes,
+trained by the shared loop on its own schedule and tested as the other rows."""
+
+import dataclasses
+from functools import partial
+
+import torch
+
+from amend.config import BackboneConfig, train_with
+from amend.io import load_arrays
+from amend.models.fend import n_schedule
+from amend.models.registry import build_backbone
+from stages.common import parse_args, seed_everything
+from stages.pretrain import load_fold, train_and_test
+
+if __name__ == "__main__":
+    args, params = parse_args(__doc__, "fold", "data", "classes", "model", "metrics", "plots")
+    seed_everything(params.seed)
+    backbone = BackboneConfig(**{**params.backbone.model_dump(), "name": "fend"})
+    model = build_backbone(backbone)
+    train, val, test = load_fold(args.data)
+    labels = torch.from_numpy(load_arrays(args.classes)["train_labels"]).long()
+    if len(labels) != len(train):
+        raise SystemExit(f"{args.classes}: {len(labels)} labels for {len(train)} training samples")
+    train = dataclasses.replace(train, label=labels)  # (N, granularities)
+    train_cfg = train_with(params.train, params.fend.train)
+    steps = params.fend.epochs * (len(train) // train_cfg.batch_size)
+    train_cfg = train_cfg.model_copy(update={"max_steps": steps})  # fend.epochs whole epochs
+    train_and_test(
+        args,
+        params,
+        model,
+        backbone,
+        train_cfg,
+        (train, val, test),
+        "fend",
+        "fend",
+        logged={"fend.epochs": params.fend.epochs, "fend.granularities": params.fend.granularities},
+        n_schedule=partial(n_schedule, n_hypotheses=backbone.n_hypotheses),
+        epoch_start=lambda epoch: model.start_epoch(epoch, train, train_cfg.eval_batch_size),
+    )
