@@ -5,7 +5,7 @@ export PATH := $(CURDIR)/$(VENV)/bin:$(PATH)
 export MLFLOW_DISABLE_TELEMETRY := true
 export DVC_NO_ANALYTICS := true
 
-.PHONY: setup reproduce experiment sweep legacy basis-trajectory test lint
+.PHONY: setup reproduce readme experiment sweep legacy basis-trajectory test lint
 
 $(VENV)/.installed: pyproject.toml
 	python3 -m venv $(VENV)
@@ -16,6 +16,11 @@ setup: $(VENV)/.installed
 
 reproduce: setup
 	dvc repro
+	python -m amend.readme
+
+# The README's results section, regenerated from reports/ (tests check it is in sync).
+readme: setup
+	python -m amend.readme
 
 # `make experiment NAME=<name> SET="-S key=value ..."` runs a DVC experiment, copies its
 # results to reports/experiments/<name>/ (Table II and the README read them there) and puts
