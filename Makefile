@@ -26,7 +26,7 @@ readme: setup
 # results to reports/experiments/<name>/ (Table II and the README read them there) and puts
 # the workspace back to the committed run. Needs a committed workspace.
 RESULTS := metrics plots reports/table1.md reports/table1.csv reports/table2.md \
-	reports/table3.md reports/fig2_radar.png reports/sweeps.md reports/sweeps.png \
+	reports/table3.md reports/fig2_radar.png reports/sweeps.md reports/sweeps.png reports/seeds.md \
 	reports/expert_cluster
 experiment: setup
 	test -n "$(NAME)" || { echo "make experiment needs NAME=<name>"; exit 1; }

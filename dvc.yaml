@@ -374,6 +374,7 @@ stages:
       - amend/io.py
     params:
       - folds
+      - seed
       - data.derivative
       - cluster
       - expert
@@ -395,4 +396,6 @@ stages:
       - reports/sweeps.md:
           cache: false
       - reports/sweeps.png:
+          cache: false
+      - reports/seeds.md:
           cache: false

@@ -35,7 +35,7 @@ def _heading(markdown: str) -> str:
 
 def results_section(reports: Path) -> str:
     """The generated markdown: this run's pages, Fig. 2, sweeps, then legacy experiments."""
-    missing = [p for p in (*PAGES, "sweeps.md") if not (reports / p).is_file()]
+    missing = [p for p in (*PAGES, "sweeps.md", "seeds.md") if not (reports / p).is_file()]
     if missing:
         raise FileNotFoundError(f"{reports}: no {', '.join(missing)}; run `dvc repro report`")
     parts = []
@@ -48,6 +48,8 @@ def results_section(reports: Path) -> str:
     )
     sweeps = (reports / "sweeps.md").read_text()
     parts.append(_demoted(sweeps, _heading(sweeps)) + "\n![sweeps](reports/sweeps.png)\n")
+    seeds = (reports / "seeds.md").read_text()
+    parts.append(_demoted(seeds, _heading(seeds)))
     for summary_path in sorted((reports / "experiments").glob("*/summary.json")):
         if not json.loads(summary_path.read_text())["protocol"]["leaking"]:
             continue

@@ -11,6 +11,8 @@ from amend.report import (
     fde_matrix,
     flat_metrics,
     merge_fold,
+    seed_table,
+    seeds_markdown,
     summarise,
     sweep_groups,
     sweep_table,
@@ -33,7 +35,7 @@ if __name__ == "__main__":
         fold: merge_fold(fold, {f.name: read_json(f) for f in (args.folds / fold).glob("*.json")})
         for fold in params.folds
     }
-    setup = flatten(params, "cluster", "expert", "route")
+    setup = {"seed": params.seed, **flatten(params, "cluster", "expert", "route")}
     summary = summarise(per_fold, params.data.derivative, setup)
     archived = {
         path.parent.name: {
@@ -55,6 +57,7 @@ if __name__ == "__main__":
             "table2.md": table2_markdown(table2(runs), summary),
             "table3.md": table3_markdown(table3(per_fold, summary), summary),
             "sweeps.md": sweeps_markdown(sweeps),
+            "seeds.md": seeds_markdown(seed_table(runs)),
         }
         for name, text in pages.items():
             with atomic_path(args.reports / name) as tmp:

@@ -3,6 +3,8 @@ import pytest
 from amend.report import (
     flat_metrics,
     merge_fold,
+    seed_table,
+    seeds_markdown,
     summarise,
     sweep_groups,
     sweep_table,
@@ -150,3 +152,24 @@ def test_sweeps_group_runs_that_differ_in_alpha_only_and_mark_the_lowest_validat
     text = sweeps_markdown(table)
     assert "| 0.500 ◀ |" in text and text.count("◀") == 2  # the legend and the one mark
     assert "No archived experiments vary it yet." in text  # the C section
+
+
+def test_seed_table_gives_mean_and_sample_std_over_runs_that_differ_in_seed_only():
+    def run(seed: int, scale: float, alpha: float = 0.5) -> dict:
+        folds = {f: {**m, "amend": _block(scale)} for f, m in AMEND_FOLDS.items()}
+        return summarise(folds, "backward", {**SETUP, "seed": seed, "expert.alpha": alpha})
+
+    runs = {
+        "this run": run(0, 0.5),
+        "experiment seed-1": run(1, 0.7),
+        "experiment seed-2": run(2, 0.6),
+        "experiment alpha-1": run(0, 0.9, alpha=1.0),  # another setup: no seed group
+    }
+    table = seed_table(runs)
+    assert table["method"].tolist() == ["Traj++ EWTA", "AMEND"]
+    amend = table.set_index("method").loc["AMEND"]
+    assert amend["seeds"] == "0+1+2" and amend["expert.alpha"] == "0.5"
+    # All FDE of AMEND: 0.5, 0.7, 0.6 -> mean 0.6, sample std 0.1; ADE 0.5 in every run
+    assert amend["all"] == "0.50±0.00/0.60±0.10"
+    assert seed_table({"this run": run(0, 0.5)}).empty
+    assert "No runs differ in seed only yet." in seeds_markdown(seed_table({"r": run(0, 0.5)}))
