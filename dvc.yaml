@@ -108,7 +108,6 @@ stages:
       deps:
         - data/folds/${item}
         - stages/fend_autoencoder.py
-        - stages/pretrain.py
         - amend/models/fend.py
         - amend/data/batches.py
         - amend/train.py

@@ -2,9 +2,10 @@
 as the backbone is, its metrics under the method's name."""
 
 from amend.config import BASELINE_BACKBONES, BackboneConfig, train_with
+from amend.data.batches import load_fold
 from amend.models.registry import build_backbone
 from stages.common import parse_args, seed_everything
-from stages.pretrain import load_fold, train_and_test
+from stages.pretrain import train_and_test
 
 if __name__ == "__main__":
     args, params = parse_args(__doc__, "fold", "method", "data", "model", "metrics", "plots")

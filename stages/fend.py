@@ -7,11 +7,12 @@ from functools import partial
 import torch
 
 from amend.config import BackboneConfig, train_with
+from amend.data.batches import load_fold
 from amend.io import load_arrays
 from amend.models.fend import n_schedule
 from amend.models.registry import build_backbone
 from stages.common import parse_args, seed_everything
-from stages.pretrain import load_fold, train_and_test
+from stages.pretrain import train_and_test
 
 if __name__ == "__main__":
     args, params = parse_args(__doc__, "fold", "data", "classes", "model", "metrics", "plots")

@@ -7,12 +7,12 @@ import pandas as pd
 import torch
 
 from amend.config import train_with
+from amend.data.batches import load_fold
 from amend.io import save_checkpoint, write_csv
 from amend.models.fend import TrajectoryAutoencoder
 from amend.tracking import stage_run
 from amend.train import fit, loss_validation
 from stages.common import epoch_logger, parse_args, seed_everything, tracking
-from stages.pretrain import load_fold
 
 if __name__ == "__main__":
     args, params = parse_args(__doc__, "fold", "data", "model", "plots")

@@ -3,14 +3,13 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 import mlflow
 import pandas as pd
 from torch import nn
 
 from amend.config import BackboneConfig, Params, TrainConfig
-from amend.data.batches import Batch, load_split
+from amend.data.batches import Batch, load_fold
 from amend.io import save_checkpoint, write_csv, write_json
 from amend.metrics import tail_table
 from amend.models.registry import build_backbone
@@ -18,11 +17,6 @@ from amend.report import flat_metrics
 from amend.tracking import stage_run
 from amend.train import evaluate, fit, trajectory_validation
 from stages.common import epoch_logger, parse_args, seed_everything, tracking
-
-
-def load_fold(folder: Path) -> tuple[Batch, Batch, Batch]:
-    """The train, val and test splits written by ``fold-split``."""
-    return tuple(load_split(folder / f"{split}.npz") for split in ("train", "val", "test"))
 
 
 def train_and_test(

@@ -55,6 +55,12 @@ def load_split(path: Path) -> Batch:
     )
 
 
+def load_fold(folder: Path) -> tuple[Batch, Batch, Batch]:
+    """The train, val and test splits of a fold, as ``fold-split`` wrote them."""
+    train, val, test = (load_split(folder / f"{s}.npz") for s in ("train", "val", "test"))
+    return train, val, test
+
+
 def to_world(traj: torch.Tensor, rot: torch.Tensor, origin: torch.Tensor) -> torch.Tensor:
     """Agent-frame positions (B, ..., 2) back to world-frame metres: origin + R^T p."""
     flat = traj.reshape(len(traj), -1, 2)
