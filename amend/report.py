@@ -184,22 +184,29 @@ def _setup_columns(summary: dict) -> dict[str, str]:
 
 
 def table2(runs: dict[str, dict]) -> pd.DataFrame:
-    """AMEND variants, plain mean over each run's folds: a row per run, the first's routing rows.
+    """AMEND variants, plain mean over each run's folds: a row per run, and the routing
+    rows of the first run with this workspace's setup.
 
     runs: {source: summary}; the first is this workspace's run, the others archived
     experiments (``reports/experiments/<name>/summary.json``), named in the source column.
+    When this run has no AMEND figure over all its folds (AMEND ran on some folds only),
+    the routing rows come from an archived run with the same setup.
     """
     records = []
     for source, summary in runs.items():
         if "amend" in summary["mean"]:
             row = {"source": source, "rows": "AMEND", **_setup_columns(summary)}
             records.append({**row, **_cells(summary["mean"]["amend"])})
-    source, summary = next(iter(runs.items()))
-    for selection in SELECTIONS:
-        method = f"amend_{selection}"
-        if method in summary["mean"]:
-            row = {"source": source, "rows": METHOD_NAMES[method], **_setup_columns(summary)}
-            records.append({**row, **_cells(summary["mean"][method])})
+    # routing rows: the first run with AMEND and this run's setup, whatever its folds
+    setup = _setup_columns(next(iter(runs.values())))
+    setup.pop("folds")
+    for source, summary in runs.items():
+        columns = _setup_columns(summary)
+        if "amend" in summary["mean"] and setup.items() <= columns.items():
+            for method in (f"amend_{s}" for s in SELECTIONS if f"amend_{s}" in summary["mean"]):
+                row = {"source": source, "rows": METHOD_NAMES[method], **columns}
+                records.append({**row, **_cells(summary["mean"][method])})
+            break
     for name, rows in PAPER_TABLE2.items():
         records.append({"source": "paper (5-fold)", "rows": name, **_cells(_paper_block(rows))})
     return pd.DataFrame.from_records(records).fillna("–")

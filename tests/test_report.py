@@ -105,6 +105,18 @@ def test_table2_names_the_source_of_every_row():
     assert "paper (5-fold)" in set(table.source)
 
 
+def test_table2_takes_routing_rows_from_an_archived_run_when_this_run_has_no_amend_mean():
+    partial = summarise({"eth": PER_FOLD["eth"], "univ": AMEND_FOLDS["univ"]}, "backward", SETUP)
+    other = summarise(AMEND_FOLDS, "backward", {**SETUP, "expert.alpha": 1.0})
+    same = summarise({"univ": AMEND_FOLDS["univ"]}, "backward", SETUP)
+    runs = {"this run": partial, "experiment alpha-1": other, "experiment univ": same}
+    table = table2(runs)
+    routing = table[table.rows.str.startswith("AMEND, ")]
+    assert set(routing.source) == {"experiment univ"}  # this run's setup, on its own folds
+    assert routing["folds"].iloc[0] == "univ"
+    assert table[table.rows == "AMEND"].source.tolist() == ["experiment alpha-1", "experiment univ"]
+
+
 def test_table3_routing_accuracy_per_fold_and_mean():
     summary = summarise(AMEND_FOLDS, "backward", SETUP)
     table = table3(AMEND_FOLDS, summary)
