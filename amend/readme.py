@@ -21,16 +21,15 @@ END = "<!-- end of generated results -->"
 PAGES = ("table1.md", "table2.md", "table3.md")
 
 
-def _demoted(markdown: str, title: str) -> str:
-    """A report page under a README heading of its own: its '#' headings two levels down."""
-    body = re.sub(r"^# .*\n", "", markdown, count=1)
-    body = re.sub(r"^(#+) ", r"\1## ", body, flags=re.MULTILINE)
-    return f"### {title}\n\n{body.strip()}\n"
-
-
 def _heading(markdown: str) -> str:
-    first = markdown.splitlines()[0]
-    return first.removeprefix("# ").strip()
+    return markdown.split("\n", 1)[0].removeprefix("# ").strip()
+
+
+def _demoted(markdown: str, title: str | None = None) -> str:
+    """A report page under a README heading (``title``, else the page's own): its '#'
+    headings two levels down."""
+    body = re.sub(r"^(#+) ", r"\1## ", markdown.split("\n", 1)[1], flags=re.MULTILINE)
+    return f"### {title or _heading(markdown)}\n\n{body.strip()}\n"
 
 
 def results_section(reports: Path) -> str:
@@ -38,18 +37,15 @@ def results_section(reports: Path) -> str:
     missing = [p for p in (*PAGES, "sweeps.md", "seeds.md") if not (reports / p).is_file()]
     if missing:
         raise FileNotFoundError(f"{reports}: no {', '.join(missing)}; run `dvc repro report`")
-    parts = []
-    for page in PAGES:
-        text = (reports / page).read_text()
-        parts.append(_demoted(text, _heading(text)))
+    parts = [_demoted((reports / page).read_text()) for page in PAGES]
     parts.append(
         "### Fig. 2: per-expert minFDE on each cluster split\n\n"
         "![Fig. 2: per-expert minFDE on each cluster split](reports/fig2_radar.png)\n"
     )
-    sweeps = (reports / "sweeps.md").read_text()
-    parts.append(_demoted(sweeps, _heading(sweeps)) + "\n![sweeps](reports/sweeps.png)\n")
-    seeds = (reports / "seeds.md").read_text()
-    parts.append(_demoted(seeds, _heading(seeds)))
+    parts.append(
+        _demoted((reports / "sweeps.md").read_text()) + "\n![sweeps](reports/sweeps.png)\n"
+    )
+    parts.append(_demoted((reports / "seeds.md").read_text()))
     for summary_path in sorted((reports / "experiments").glob("*/summary.json")):
         if not json.loads(summary_path.read_text())["protocol"]["leaking"]:
             continue

@@ -203,9 +203,10 @@ def table2(runs: dict[str, dict]) -> pd.DataFrame:
     for source, summary in runs.items():
         columns = _setup_columns(summary)
         if "amend" in summary["mean"] and setup.items() <= columns.items():
-            for method in (f"amend_{s}" for s in SELECTIONS if f"amend_{s}" in summary["mean"]):
-                row = {"source": source, "rows": METHOD_NAMES[method], **columns}
-                records.append({**row, **_cells(summary["mean"][method])})
+            for method in (f"amend_{selection}" for selection in SELECTIONS):
+                if method in summary["mean"]:
+                    row = {"source": source, "rows": METHOD_NAMES[method], **columns}
+                    records.append({**row, **_cells(summary["mean"][method])})
             break
     for name, rows in PAPER_TABLE2.items():
         records.append({"source": "paper (5-fold)", "rows": name, **_cells(_paper_block(rows))})

@@ -7,7 +7,7 @@ import pandas as pd
 import torch
 
 from amend.config import train_with
-from amend.data.batches import load_fold
+from amend.data.batches import load_split
 from amend.io import save_checkpoint, write_csv
 from amend.models.fend import TrajectoryAutoencoder
 from amend.tracking import stage_run
@@ -22,7 +22,7 @@ if __name__ == "__main__":
     n = params.fend.autoencoder_samples
     train, val = (
         split.select(torch.randperm(len(split), generator=generator)[:n])
-        for split in load_fold(args.data)[:2]
+        for split in (load_split(args.data / f"{s}.npz") for s in ("train", "val"))
     )
     train_cfg = train_with(params.train, params.fend.autoencoder_train)
     logged = {
