@@ -27,7 +27,7 @@ readme: setup
 # the workspace back to the committed run. Needs a committed workspace.
 RESULTS := metrics plots reports/table1.md reports/table1.csv reports/table2.md \
 	reports/table3.md reports/fig2_radar.png reports/sweeps.md reports/sweeps.png reports/seeds.md \
-	reports/expert_cluster
+	reports/intervals.md reports/expert_cluster
 experiment: setup
 	test -n "$(NAME)" || { echo "make experiment needs NAME=<name>"; exit 1; }
 	dvc exp run -n $(NAME) $(SET)

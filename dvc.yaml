@@ -36,7 +36,7 @@ stages:
       cmd: >-
         python -m stages.pretrain --fold ${item} --data data/folds/${item}
         --model models/pretrain/${item}.pt --metrics metrics/folds/${item}/ewta.json
-        --plots plots/pretrain/${item}.csv
+        --errors metrics/folds/${item}/ewta.npz --plots plots/pretrain/${item}.csv
       deps:
         - data/folds/${item}
         - stages/pretrain.py
@@ -53,6 +53,8 @@ stages:
         - train
       outs:
         - models/pretrain/${item}.pt
+        - metrics/folds/${item}/ewta.npz:
+            cache: false
       metrics:
         - metrics/folds/${item}/ewta.json:
             cache: false
@@ -70,6 +72,7 @@ stages:
       python -m stages.baseline --fold ${item.fold} --method ${item.method}
       --data data/folds/${item.fold} --model models/baseline/${item.fold}/${item.method}.pt
       --metrics metrics/folds/${item.fold}/${item.method}.json
+      --errors metrics/folds/${item.fold}/${item.method}.npz
       --plots plots/baseline/${item.fold}/${item.method}.csv
     deps:
       - data/folds/${item.fold}
@@ -90,6 +93,8 @@ stages:
       - baselines.train.${item.method}
     outs:
       - models/baseline/${item.fold}/${item.method}.pt
+      - metrics/folds/${item.fold}/${item.method}.npz:
+          cache: false
     metrics:
       - metrics/folds/${item.fold}/${item.method}.json:
           cache: false
@@ -158,7 +163,8 @@ stages:
       cmd: >-
         python -m stages.fend --fold ${item} --data data/folds/${item}
         --classes models/fend/${item}/classes.npz --model models/fend/${item}/fend.pt
-        --metrics metrics/folds/${item}/fend.json --plots plots/fend/${item}/fend.csv
+        --metrics metrics/folds/${item}/fend.json --errors metrics/folds/${item}/fend.npz
+        --plots plots/fend/${item}/fend.csv
       deps:
         - data/folds/${item}
         - models/fend/${item}/classes.npz
@@ -180,6 +186,8 @@ stages:
         - fend.train
       outs:
         - models/fend/${item}/fend.pt
+        - metrics/folds/${item}/fend.npz:
+            cache: false
       metrics:
         - metrics/folds/${item}/fend.json:
             cache: false
@@ -328,7 +336,7 @@ stages:
         --pretrained models/pretrain/${item}.pt --clusters models/cluster/${item}.npz
         --experts models/experts/${item} --router models/router/${item}.pt
         --metrics metrics/folds/${item}/amend.json --val_metrics metrics/val/${item}.json
-        --matrix reports/expert_cluster/${item}.csv
+        --errors metrics/folds/${item}/amend.npz --matrix reports/expert_cluster/${item}.csv
       deps:
         - data/folds/${item}
         - models/pretrain/${item}.pt
@@ -354,6 +362,8 @@ stages:
             cache: false
       outs:
         - reports/expert_cluster/${item}.csv:
+            cache: false
+        - metrics/folds/${item}/amend.npz:
             cache: false
 
   report:
@@ -397,4 +407,6 @@ stages:
       - reports/sweeps.png:
           cache: false
       - reports/seeds.md:
+          cache: false
+      - reports/intervals.md:
           cache: false

@@ -43,6 +43,28 @@ def load_arrays(path: Path) -> dict[str, np.ndarray]:
         return {key: data[key] for key in data.files}
 
 
+Errors = dict[str, tuple[torch.Tensor, torch.Tensor]]
+"""Per-sample (minADE, minFDE) of each method block of a metrics file, test order."""
+
+
+def save_errors(path: Path, difficulty: torch.Tensor, errors: Errors) -> None:
+    """The per-sample test errors behind a metrics file, beside the samples' Kalman
+    difficulty: keys ``difficulty``, ``<method>.ade`` and ``<method>.fde``."""
+    arrays = {"difficulty": difficulty.numpy()}
+    for method, (ade, fde) in errors.items():
+        arrays.update({f"{method}.ade": ade.numpy(), f"{method}.fde": fde.numpy()})
+    save_arrays(path, arrays)
+
+
+def load_errors(path: Path) -> tuple[torch.Tensor, Errors]:
+    """``save_errors``' difficulty and errors, as tensors."""
+    arrays = {key: torch.from_numpy(value) for key, value in load_arrays(path).items()}
+    methods = sorted({key.rsplit(".", 1)[0] for key in arrays if key != "difficulty"})
+    if "difficulty" not in arrays or not methods:
+        raise ValueError(f"{path}: expected difficulty and <method>.ade/.fde arrays")
+    return arrays["difficulty"], {m: (arrays[f"{m}.ade"], arrays[f"{m}.fde"]) for m in methods}
+
+
 def write_json(path: Path, payload: object) -> None:
     with atomic_path(path) as tmp:
         tmp.write_text(json.dumps(payload, indent=2, sort_keys=True) + "\n")

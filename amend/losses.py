@@ -104,11 +104,6 @@ def sigmoid_anneal(step: int, start: float, finish: float, center: float, diviso
     return start + (finish - start) / (1 + math.exp(-(step - center) / (center / divisor)))
 
 
-def exp_anneal(step: int, start: float, finish: float, rate: float) -> float:
-    """Trajectron++'s exponential annealer: finish − (finish − start) × rate^step."""
-    return finish - (finish - start) * rate**step
-
-
 def gaussian2d_log_prob(mean: torch.Tensor, cov: torch.Tensor, x: torch.Tensor) -> torch.Tensor:
     """log N(x; mean, cov) of 2-D points: mean, x (..., 2), cov (..., 2, 2) -> (...)."""
     a, b, c = cov[..., 0, 0], cov[..., 0, 1], cov[..., 1, 1]
@@ -116,6 +111,12 @@ def gaussian2d_log_prob(mean: torch.Tensor, cov: torch.Tensor, x: torch.Tensor) 
     dx, dy = (x - mean).unbind(-1)
     quadratic = (c * dx * dx - 2 * b * dx * dy + a * dy * dy) / det
     return -math.log(2 * math.pi) - 0.5 * torch.log(det) - 0.5 * quadratic
+
+
+def mixture_log_prob(log_probs: torch.Tensor, log_weights: torch.Tensor) -> torch.Tensor:
+    """log Σ_k w_k p_k: component log-densities (B, K, ...) and log weights (B, K) -> (B, ...)."""
+    weights = log_weights.reshape(*log_weights.shape, *[1] * (log_probs.dim() - 2))
+    return torch.logsumexp(log_probs + weights, dim=1)
 
 
 def velocity_covariance(log_sigma: torch.Tensor, corr: torch.Tensor) -> torch.Tensor:

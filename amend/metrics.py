@@ -74,6 +74,44 @@ def tail_table(
     return table
 
 
+def bootstrap_tails(
+    errors: dict[str, tuple[torch.Tensor, torch.Tensor]],
+    difficulty: torch.Tensor,
+    n_resamples: int,
+    seed: int,
+) -> dict[str, dict[str, dict[str, torch.Tensor]]]:
+    """Bootstrap replicates of each method's All and Top k % minADE/minFDE (R,) over the
+    test samples, resampled with replacement: {method: {row: {"ade", "fde"}}}.
+
+    Every method sees the same resamples, so differences between methods are paired; each
+    resample's tail is chosen again by its own difficulty ranking, as ``tail_indices``.
+    """
+    n = len(_finite("difficulty", difficulty))
+    generator = torch.Generator().manual_seed(seed)
+    index = torch.randint(0, n, (n_resamples, n), generator=generator)
+    ranked = index.gather(1, torch.sort(difficulty[index], dim=1, stable=True).indices)
+    tails = {"all": index}
+    for percent in TOP_PERCENTS:
+        count = int(n * percent / 100)
+        if count == 0:
+            raise ValueError(f"Top {percent}% of {n} samples selects none: int(N*k/100) == 0")
+        tails[f"top{percent}"] = ranked[:, n - count :]
+    return {
+        method: {
+            row: {"ade": ade[rows].mean(1), "fde": fde[rows].mean(1)} for row, rows in tails.items()
+        }
+        for method, (ade, fde) in errors.items()
+    }
+
+
+def percentile_interval(replicates: torch.Tensor, level: float = 0.95) -> tuple[float, float]:
+    """The central ``level`` interval of bootstrap replicates (percentile method)."""
+    tail = (1 - level) / 2
+    levels = torch.tensor([tail, 1 - tail], dtype=replicates.dtype)
+    low, high = torch.quantile(_finite("replicates", replicates), levels)
+    return low.item(), high.item()
+
+
 def relative(table: dict[str, dict[str, float]]) -> dict[str, dict[str, float]]:
     """Top k % / All, the paper's right-hand columns of Table I."""
     if any(value != value for row in table.values() for value in row.values()):

@@ -2,9 +2,10 @@
 
     python -m amend.readme [--readme README.md] [--reports reports]
 
-The section between ``START`` and ``END`` is replaced by the report stage's tables of
-this workspace's run (Tables I–III, Fig. 2, the sweeps) and Table I of every archived
-experiment run under the legacy (leaking) protocol.
+The section between ``START`` and ``END`` is replaced by the report stage's pages of
+this workspace's run (Tables I–III, Fig. 2, the sweeps, the seeds, the bootstrap
+intervals) and Table I of every archived experiment run under the legacy (leaking)
+protocol.
 """
 
 from __future__ import annotations
@@ -34,7 +35,8 @@ def _demoted(markdown: str, title: str | None = None) -> str:
 
 def results_section(reports: Path) -> str:
     """The generated markdown: this run's pages, Fig. 2, sweeps, then legacy experiments."""
-    missing = [p for p in (*PAGES, "sweeps.md", "seeds.md") if not (reports / p).is_file()]
+    pages = (*PAGES, "sweeps.md", "seeds.md", "intervals.md")
+    missing = [p for p in pages if not (reports / p).is_file()]
     if missing:
         raise FileNotFoundError(f"{reports}: no {', '.join(missing)}; run `dvc repro report`")
     parts = [_demoted((reports / page).read_text()) for page in PAGES]
@@ -46,6 +48,7 @@ def results_section(reports: Path) -> str:
         _demoted((reports / "sweeps.md").read_text()) + "\n![sweeps](reports/sweeps.png)\n"
     )
     parts.append(_demoted((reports / "seeds.md").read_text()))
+    parts.append(_demoted((reports / "intervals.md").read_text()))
     for summary_path in sorted((reports / "experiments").glob("*/summary.json")):
         if not json.loads(summary_path.read_text())["protocol"]["leaking"]:
             continue

@@ -84,6 +84,8 @@ def trajectory_validation(
     """Mean minADE and minFDE of the validation split; val_score = their sum.
 
     weights: per-sample weights of the mean (an expert's eq. 1 weights), plain mean if None.
+    A stochastic model (the CVAE) draws the same random numbers at every validation, so
+    epochs are compared on the same noise; the training's random stream is left as it was.
     """
 
     def mean(values: torch.Tensor) -> float:
@@ -92,7 +94,9 @@ def trajectory_validation(
         return ((values * weights).sum() / weights.sum()).item()
 
     def validate(model: nn.Module) -> dict[str, float]:
-        ade, fde = (mean(v) for v in evaluate(model, val, batch_size))
+        with torch.random.fork_rng():
+            torch.manual_seed(0)
+            ade, fde = (mean(v) for v in evaluate(model, val, batch_size))
         return {"val_ade": ade, "val_fde": fde, "val_score": ade + fde}
 
     return validate

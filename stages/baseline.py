@@ -8,7 +8,9 @@ from stages.common import parse_args, seed_everything
 from stages.pretrain import train_and_test
 
 if __name__ == "__main__":
-    args, params = parse_args(__doc__, "fold", "method", "data", "model", "metrics", "plots")
+    args, params = parse_args(
+        __doc__, "fold", "method", "data", "model", "metrics", "errors", "plots"
+    )
     seed_everything(params.seed)
     name = BASELINE_BACKBONES[args.method]
     backbone = BackboneConfig(**{**params.backbone.model_dump(), "name": name})

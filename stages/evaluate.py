@@ -5,7 +5,7 @@ import torch
 
 from amend.config import flatten
 from amend.data.batches import load_split
-from amend.io import load_arrays, write_csv, write_json
+from amend.io import load_arrays, save_errors, write_csv, write_json
 from amend.metrics import tail_table
 from amend.models.registry import load_backbone
 from amend.moe.evaluation import evaluate_amend, selections
@@ -20,7 +20,7 @@ from stages.common import parse_args, seed_everything, tracking
 if __name__ == "__main__":
     args, params = parse_args(
         __doc__, "fold", "data", "pretrained", "clusters", "experts", "router", "metrics",
-        "val_metrics", "matrix",
+        "val_metrics", "errors", "matrix",
     )  # fmt: skip
     seed_everything(params.seed)
     n_clusters, size = params.cluster.n_clusters, params.train.eval_batch_size
@@ -35,13 +35,15 @@ if __name__ == "__main__":
             chosen = selections(
                 backbone, router, clusters["latent_centroids"], data, params.seed, size
             )
-            metrics, ade, fde = evaluate_amend(experts, chosen, data, size)
+            metrics, errors, ade, fde = evaluate_amend(experts, chosen, data, size)
             metrics = {f"n_{split}": len(data), **metrics}
-            metrics["amend"] = metrics[f"amend_{params.route.method}"]  # the headline row
+            headline = f"amend_{params.route.method}"
+            metrics["amend"], errors["amend"] = metrics[headline], errors[headline]
             if split == "val":  # the backbone beside it, for choosing α on validation
                 metrics["ewta"] = tail_table(*evaluate(backbone, data, size), data.difficulty)
-            else:  # paper Fig. 2: every expert on every cluster split of the test set
+            else:  # paper Fig. 2 (every expert on every cluster split), per-sample errors
                 labels = torch.from_numpy(clusters["test_labels"])
                 write_csv(args.matrix, errors_by_cluster(ade, fde, labels, n_clusters))
+                save_errors(args.errors, data.difficulty, errors)
             write_json(path, metrics)
             mlflow.log_metrics(flat_metrics(metrics, f"{split}."))

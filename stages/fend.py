@@ -15,7 +15,9 @@ from stages.common import parse_args, seed_everything
 from stages.pretrain import train_and_test
 
 if __name__ == "__main__":
-    args, params = parse_args(__doc__, "fold", "data", "classes", "model", "metrics", "plots")
+    args, params = parse_args(
+        __doc__, "fold", "data", "classes", "model", "metrics", "errors", "plots"
+    )
     seed_everything(params.seed)
     backbone = BackboneConfig(**{**params.backbone.model_dump(), "name": "fend"})
     model = build_backbone(backbone)

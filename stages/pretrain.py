@@ -10,7 +10,7 @@ from torch import nn
 
 from amend.config import BackboneConfig, Params, TrainConfig
 from amend.data.batches import Batch, load_fold
-from amend.io import save_checkpoint, write_csv, write_json
+from amend.io import save_checkpoint, save_errors, write_csv, write_json
 from amend.metrics import tail_table
 from amend.models.registry import build_backbone
 from amend.report import flat_metrics
@@ -34,7 +34,8 @@ def train_and_test(
 ) -> None:
     """Train ``model`` (built from ``backbone``) on the fold with the shared loop under
     ``train_cfg`` (and ``fit_options``), save the checkpoint, and write the test split's
-    metrics as block ``method`` and the learning curve. logged: extra MLflow params."""
+    metrics as block ``method``, their per-sample errors and the learning curve. logged:
+    extra MLflow params."""
     train, val, test = splits
     logged = {
         "seed": params.seed,
@@ -60,13 +61,14 @@ def train_and_test(
         save_checkpoint(args.model, model.state_dict(), backbone.model_dump())
         ade, fde = evaluate(model, test, train_cfg.eval_batch_size)
         metrics = {"n_test": len(test), method: tail_table(ade, fde, test.difficulty)}
+        save_errors(args.errors, test.difficulty, {method: (ade, fde)})
         write_json(args.metrics, metrics)
         write_csv(args.plots, pd.DataFrame(curve))
         mlflow.log_metrics({"best_epoch": result.best_epoch, **flat_metrics(metrics)})
 
 
 if __name__ == "__main__":
-    args, params = parse_args(__doc__, "fold", "data", "model", "metrics", "plots")
+    args, params = parse_args(__doc__, "fold", "data", "model", "metrics", "errors", "plots")
     seed_everything(params.seed)
     model = build_backbone(params.backbone)
     splits = load_fold(args.data)

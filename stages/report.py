@@ -4,12 +4,15 @@ import mlflow
 
 from amend.config import flatten
 from amend.figures import expert_radar, save_figure, sweep_figure
-from amend.io import atomic_path, read_csv, read_json, write_csv, write_json
+from amend.io import atomic_path, load_errors, read_csv, read_json, write_csv, write_json
 from amend.report import (
     SWEEP_ROWS,
     SWEPT,
     fde_matrix,
     flat_metrics,
+    interval_table,
+    intervals_markdown,
+    merge_errors,
     merge_fold,
     seed_table,
     seeds_markdown,
@@ -35,6 +38,11 @@ if __name__ == "__main__":
         fold: merge_fold(fold, {f.name: read_json(f) for f in (args.folds / fold).glob("*.json")})
         for fold in params.folds
     }
+    errors = {}  # per-sample errors, of the folds that have them
+    for fold in params.folds:
+        files = {f.name: load_errors(f) for f in sorted((args.folds / fold).glob("*.npz"))}
+        if files:
+            errors[fold] = merge_errors(fold, files)
     setup = {"seed": params.seed, **flatten(params, "cluster", "expert", "route")}
     summary = summarise(per_fold, params.data.derivative, setup)
     archived = {
@@ -51,6 +59,9 @@ if __name__ == "__main__":
     with stage_run(context, "report", None, {}):
         write_json(args.summary, summary)
         first = table1(per_fold, summary)
+        intervals = {
+            f"min{m.upper()}20 (m)": interval_table(errors, m, params.seed) for m in ("fde", "ade")
+        }
         write_csv(args.reports / "table1.csv", first)
         pages = {
             "table1.md": table1_markdown(first, summary),
@@ -58,6 +69,7 @@ if __name__ == "__main__":
             "table3.md": table3_markdown(table3(per_fold, summary), summary),
             "sweeps.md": sweeps_markdown(sweeps),
             "seeds.md": seeds_markdown(seed_table(runs)),
+            "intervals.md": intervals_markdown(intervals, summary),
         }
         for name, text in pages.items():
             with atomic_path(args.reports / name) as tmp:

@@ -9,13 +9,16 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+import torch
 
 from amend.io import (
     atomic_path,
     load_arrays,
+    load_errors,
     read_csv,
     read_json,
     save_arrays,
+    save_errors,
     write_csv,
     write_json,
 )
@@ -117,3 +120,17 @@ def test_atomic_write_gets_the_permissions_of_a_plain_write(tmp_path: Path) -> N
     atomic = tmp_path / "atomic.json"
     write_json(atomic, {})
     assert stat.S_IMODE(os.stat(atomic).st_mode) == stat.S_IMODE(os.stat(plain).st_mode)
+
+
+def test_errors_round_trip_and_a_file_without_errors_is_rejected(tmp_path: Path) -> None:
+    difficulty = torch.tensor([0.5, 2.0, 1.0])
+    errors = {"amend_router": (torch.tensor([0.1, 0.2, 0.3]), torch.tensor([0.2, 0.4, 0.6]))}
+    save_errors(tmp_path / "amend.npz", difficulty, errors)
+    loaded_difficulty, loaded = load_errors(tmp_path / "amend.npz")
+    assert torch.equal(loaded_difficulty, difficulty)
+    assert set(loaded) == {"amend_router"}
+    pairs = zip(loaded["amend_router"], errors["amend_router"], strict=True)
+    assert all(torch.equal(a, b) for a, b in pairs)
+    save_arrays(tmp_path / "other.npz", {"difficulty": difficulty.numpy()})
+    with pytest.raises(ValueError, match=r"other.npz: expected difficulty and <method>.ade"):
+        load_errors(tmp_path / "other.npz")

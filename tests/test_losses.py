@@ -9,10 +9,10 @@ from amend.losses import (
     concentrations,
     difficulty_contrastive_loss,
     ewta_loss,
-    exp_anneal,
     free_bits_kl,
     gaussian2d_log_prob,
     integrate_positions,
+    mixture_log_prob,
     mutual_information,
     prototypical_loss,
     sigmoid_anneal,
@@ -94,15 +94,25 @@ def test_contrastive_loss_is_invariant_to_batch_order_and_finite_without_kept_pa
     assert torch.isfinite(features.grad).all()
 
 
-def test_annealers_on_hand_worked_values():
+def test_sigmoid_annealer_on_hand_worked_values():
     # KL weight 0 -> 100, centre 400, width 400 / 4 = 100 steps
     assert sigmoid_anneal(400, 0.0, 100.0, center=400, divisor=4) == pytest.approx(50.0)
     expected = 100 / (1 + math.exp(-1))  # one width past the centre
     assert sigmoid_anneal(500, 0.0, 100.0, center=400, divisor=4) == pytest.approx(expected)
     assert sigmoid_anneal(0, 0.0, 100.0, center=400, divisor=4) == pytest.approx(1.7986, abs=1e-3)
-    assert exp_anneal(0, 2.0, 0.05, rate=0.997) == 2.0
-    assert exp_anneal(1, 2.0, 0.05, rate=0.997) == pytest.approx(0.05 + 1.95 * 0.997)
-    assert exp_anneal(10**5, 2.0, 0.05, rate=0.997) == pytest.approx(0.05)
+
+
+def test_mixture_log_prob_on_hand_worked_values():
+    # one sample, two components, two steps: densities 0.2 / 0.6 and 0.1 / 0.1
+    log_probs = torch.tensor([[[0.2, 0.1], [0.6, 0.1]]]).log()  # (B=1, K=2, T=2)
+    equal = torch.tensor([[0.5, 0.5]]).log()
+    assert torch.allclose(mixture_log_prob(log_probs, equal), torch.tensor([[0.4, 0.1]]).log())
+    skewed = torch.tensor([[0.25, 0.75]]).log()
+    expected = torch.tensor([[0.25 * 0.2 + 0.75 * 0.6, 0.1]]).log()
+    assert torch.allclose(mixture_log_prob(log_probs, skewed), expected)
+    # a weight of 1 on one component gives that component's density
+    one = torch.tensor([[0.0, -math.inf]])
+    assert torch.allclose(mixture_log_prob(log_probs, one), log_probs[:, 0])
 
 
 def test_gaussian2d_log_prob_on_hand_worked_values():

@@ -7,7 +7,9 @@ import torch
 
 from amend.metrics import (
     aggregate_folds,
+    bootstrap_tails,
     min_ade_fde,
+    percentile_interval,
     relative,
     routing_accuracy,
     tail_indices,
@@ -249,3 +251,40 @@ def test_routing_accuracy_rejects_nan() -> None:
     errors = torch.tensor([[1.0, NAN], [0.5, 0.2]])
     with pytest.raises(ValueError, match="NaN"):
         routing_accuracy(torch.tensor([0, 1]), errors)
+
+
+def test_bootstrap_of_constant_errors_is_that_constant_and_identical_methods_pair_to_zero():
+    difficulty = torch.rand(200, generator=torch.Generator().manual_seed(0))
+    constant = torch.full((200,), 0.5)
+    varied = torch.rand(200, generator=torch.Generator().manual_seed(1))
+    errors = {"a": (constant, constant), "b": (varied, varied), "c": (varied, varied)}
+    replicates = bootstrap_tails(errors, difficulty, n_resamples=50, seed=0)
+    assert set(replicates["a"]) == {"all", "top1", "top3", "top5"}
+    for row, block in replicates["a"].items():
+        assert block["fde"].shape == (50,)
+        assert percentile_interval(block["fde"]) == pytest.approx((0.5, 0.5)), row
+        assert torch.equal(replicates["b"][row]["ade"], replicates["c"][row]["ade"])  # paired
+    again = bootstrap_tails(errors, difficulty, n_resamples=50, seed=0)
+    assert torch.equal(again["b"]["top5"]["fde"], replicates["b"]["top5"]["fde"])
+
+
+def test_bootstrap_tail_is_chosen_again_in_every_resample():
+    # error = difficulty: Top 1 % of 100 is the resample's hardest sample, which is the
+    # hardest of all (99) when the resample holds it: probability 1 - 0.99^100 = 0.634
+    difficulty = torch.arange(100, dtype=torch.float32)
+    errors = {"m": (difficulty, difficulty)}
+    top1 = bootstrap_tails(errors, difficulty, n_resamples=4000, seed=0)["m"]["top1"]["fde"]
+    assert (top1 == 99).float().mean().item() == pytest.approx(1 - 0.99**100, abs=0.03)
+    assert top1.max().item() == 99 and top1.min().item() >= 90
+
+
+def test_bootstrap_interval_of_a_three_sample_tail_is_wide():
+    generator = torch.Generator().manual_seed(0)
+    difficulty, fde = torch.rand(364, generator=generator), torch.rand(364, generator=generator)
+    replicates = bootstrap_tails({"m": (fde, fde)}, difficulty, n_resamples=1000, seed=0)["m"]
+    low, high = percentile_interval(replicates["top1"]["fde"])  # int(364 / 100) = 3 samples
+    all_low, all_high = percentile_interval(replicates["all"]["fde"])
+    assert low < tail_table(fde, fde, difficulty)["top1"]["fde"] < high
+    assert high - low > 5 * (all_high - all_low)
+    with pytest.raises(ValueError, match="Top 1% of 50 samples selects none"):
+        bootstrap_tails({"m": (fde[:50], fde[:50])}, difficulty[:50], n_resamples=10, seed=0)

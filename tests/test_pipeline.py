@@ -354,6 +354,31 @@ def test_amend_stages_through_dvc(amend_run: dict) -> None:
 
 
 @pytest.mark.slow
+def test_every_metrics_file_has_its_per_sample_errors_and_intervals(amend_run: dict) -> None:
+    import json
+
+    from amend.io import load_errors
+
+    root = amend_run["root"]
+    folder = root / "metrics/folds/hotel"
+    with np.load(root / "data/folds/hotel/test.npz", allow_pickle=False) as test:
+        test_difficulty = test["difficulty"]
+    assert {p.stem for p in folder.glob("*.npz")} == {p.stem for p in folder.glob("*.json")}
+    for path in folder.glob("*.json"):
+        metrics = json.loads(path.read_text())
+        difficulty, errors = load_errors(path.with_suffix(".npz"))
+        assert np.array_equal(difficulty.numpy(), test_difficulty)
+        blocks = {key for key in metrics if key not in ("n_test", "routing_accuracy")}
+        assert set(errors) == blocks, path.name
+        for method, (ade, fde) in errors.items():  # each block is its errors' mean
+            assert metrics[method]["all"]["ade"] == pytest.approx(ade.mean().item(), rel=1e-5)
+            assert metrics[method]["all"]["fde"] == pytest.approx(fde.mean().item(), rel=1e-5)
+    intervals = (root / "reports/intervals.md").read_text()
+    assert "| hotel | AMEND − Traj++ EWTA |" in intervals
+    assert "| hotel | Contrastive (CFTP) |" in intervals
+
+
+@pytest.mark.slow
 def test_amend_stages_are_tracked(amend_run: dict) -> None:
     root, uri = amend_run["root"], amend_run["uri"]
     runs = {r.info.run_name: r for r in _runs(uri)}

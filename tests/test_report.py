@@ -1,7 +1,10 @@
 import pytest
+import torch
 
 from amend.report import (
     flat_metrics,
+    interval_table,
+    merge_errors,
     merge_fold,
     seed_table,
     seeds_markdown,
@@ -185,3 +188,51 @@ def test_seed_table_gives_mean_and_sample_std_over_runs_that_differ_in_seed_only
     assert amend["all"] == "0.50±0.00/0.60±0.10"
     assert seed_table({"this run": run(0, 0.5)}).empty
     assert "No runs differ in seed only yet." in seeds_markdown(seed_table({"r": run(0, 0.5)}))
+
+
+def _errors(n: int, seed: int, scale: float) -> tuple[torch.Tensor, torch.Tensor]:
+    fde = torch.rand(n, generator=torch.Generator().manual_seed(seed)) * scale
+    return fde / 2, fde
+
+
+def test_interval_table_per_fold_mean_of_folds_and_paired_differences():
+    per_fold = {}
+    for i, (fold, n) in enumerate((("eth", 364), ("hotel", 1197))):
+        difficulty = torch.rand(n, generator=torch.Generator().manual_seed(10 + i))
+        ewta = _errors(n, i, 1.0)
+        per_fold[fold] = difficulty, {"ewta": ewta, "amend": ewta, "fend": _errors(n, 5 + i, 2.0)}
+    table = interval_table(per_fold, "fde", seed=0)
+    assert list(table["scope"].unique()) == ["eth", "hotel", "mean of folds"]
+    eth = table[table["scope"] == "eth"].drop(columns="scope").set_index("method")
+    assert list(eth.index) == [
+        "Traj++ EWTA", "FEND (re-implemented)", "AMEND",
+        "FEND (re-implemented) − Traj++ EWTA", "AMEND − Traj++ EWTA",
+    ]  # fmt: skip
+    # AMEND's errors are EWTA's: the paired difference is exactly 0 in every resample
+    assert set(eth.loc["AMEND − Traj++ EWTA"]) == {"+0.00 [+0.00, +0.00]"}
+    difficulty, (_, fde) = per_fold["eth"][0], per_fold["eth"][1]["ewta"]
+    estimate, interval = eth.loc["Traj++ EWTA", "all"].split(" ", 1)
+    assert float(estimate) == pytest.approx(fde.mean().item(), abs=0.005)
+    low, high = (float(v) for v in interval.strip("[]").split(", "))
+    assert low < float(estimate) < high
+    # eth's Top 1 % (3 samples) has a wider interval than hotel's (11 samples)
+    widths = {}
+    for fold in ("eth", "hotel"):
+        cell = table[(table["scope"] == fold) & (table["method"] == "Traj++ EWTA")]["top1"].item()
+        low, high = (float(v) for v in cell.split(" ", 1)[1].strip("[]").split(", "))
+        widths[fold] = high - low
+    assert widths["eth"] > widths["hotel"]
+    mean = table[(table["scope"] == "mean of folds") & (table["method"] == "Traj++ EWTA")]
+    folds = [float(table[(table["scope"] == f) & (table["method"] == "Traj++ EWTA")]["all"]
+                   .item().split()[0]) for f in ("eth", "hotel")]  # fmt: skip
+    assert float(mean["all"].item().split()[0]) == pytest.approx(sum(folds) / 2, abs=0.01)
+
+
+def test_merge_errors_rejects_files_of_other_test_samples():
+    errors, difficulty = {"ewta": _errors(10, 0, 1.0)}, torch.arange(10.0)
+    files = {"ewta.npz": (difficulty, errors), "fend.npz": (difficulty, {"fend": errors["ewta"]})}
+    merged_difficulty, merged = merge_errors("eth", files)
+    assert torch.equal(merged_difficulty, difficulty) and set(merged) == {"ewta", "fend"}
+    other = difficulty + 1, errors
+    with pytest.raises(ValueError, match=r"metrics/folds/eth/fend.npz: other test samples"):
+        merge_errors("eth", {"ewta.npz": (difficulty, errors), "fend.npz": other})

@@ -4,17 +4,17 @@ from __future__ import annotations
 
 import torch
 from torch import nn
-from torch.distributions import OneHotCategorical, RelaxedOneHotCategorical
+from torch.distributions import OneHotCategorical
 
 from amend.config import BackboneConfig
 from amend.data import DT_S, T_PRED
 from amend.data.batches import Batch, to_world
 from amend.losses import (
     categorical_kl,
-    exp_anneal,
     free_bits_kl,
     gaussian2d_log_prob,
     integrate_positions,
+    mixture_log_prob,
     mutual_information,
     sigmoid_anneal,
     velocity_covariance,
@@ -30,11 +30,13 @@ MLP_DROPOUT = 0.1  # keep 0.9
 
 
 def _schedule(step: int) -> dict[str, float]:
-    """Trajectron++'s annealers at an optimiser step: KL weight, z-logit clip, temperature."""
+    """Trajectron++'s annealers at an optimiser step: KL weight and z-logit clip.
+
+    Its Gumbel-softmax temperature is annealed too but never read: training enumerates z.
+    """
     return {
         "kl_weight": sigmoid_anneal(step, 0.0, 100.0, center=400, divisor=4),
         "logit_clip": sigmoid_anneal(step, 0.05, 5.0, center=300, divisor=5),
-        "temperature": exp_anneal(step, 2.0, 0.05, rate=0.997),
     }
 
 
@@ -118,11 +120,13 @@ class TrajectronCVAE(nn.Module):
         return to_world(self.trajectories(batch), batch.rot, batch.origin)  # (B, K, T_pred, 2)
 
     def loss(self, batch: Batch, n: int) -> torch.Tensor:
-        """Per sample: −log p(y | x, z) + (KL weight × free-bits KL − I(x; z)) (B,).
+        """Per sample: −log p(y | x) + (KL weight × free-bits KL − I(x; z)) (B,).
 
-        z is a Gumbel-softmax draw from q(z | x, y); the KL bound and the mutual
-        information are batch terms, added to every sample so the mean is −ELBO. Counts an
-        optimiser step for the annealers when training. n (EWTA's) is unused.
+        As Trajectron++'s training: the decoder rolls out every value of z, and each
+        step's position likelihood is the mixture of the 25 rollouts weighted by
+        q(z | x, y), clamped, summed over the steps. The KL bound and the mutual
+        information are batch terms, added to every sample so the mean is the loss.
+        Counts an optimiser step for the annealers when training. n (EWTA's) is unused.
         """
         schedule = _schedule(int(self.step))
         if self.training:
@@ -131,12 +135,19 @@ class TrajectronCVAE(nn.Module):
         p_logits = _centred(self.prior(x), schedule["logit_clip"])
         q_logits = self.posterior(torch.cat([x, self.encode_future(batch)], dim=-1))
         q_logits = _centred(q_logits, schedule["logit_clip"])
-        z = RelaxedOneHotCategorical(schedule["temperature"], logits=q_logits).rsample()
-        mean, log_sigma, corr = self.decode(x, z, batch.x_hist[:, -1])
+        every_z = torch.eye(N_VALUES, device=x.device).repeat(len(x), 1)  # (B × 25, 25)
+        mean, log_sigma, corr = self.decode(
+            x.repeat_interleave(N_VALUES, 0),
+            every_z,
+            batch.x_hist[:, -1].repeat_interleave(N_VALUES, 0),
+        )
         position_mean, position_cov = integrate_positions(
             mean, velocity_covariance(log_sigma, corr), DT_S
         )
-        log_likelihood = gaussian2d_log_prob(position_mean, position_cov, batch.y)
+        per_z = gaussian2d_log_prob(
+            position_mean, position_cov, batch.y.repeat_interleave(N_VALUES, 0)
+        ).unflatten(0, (-1, N_VALUES))  # (B, 25, T_pred)
+        log_likelihood = mixture_log_prob(per_z, q_logits.log_softmax(-1))  # (B, T_pred)
         log_likelihood = log_likelihood.clamp(max=LOG_LIKELIHOOD_MAX).sum(-1)  # (B,)
         kl = free_bits_kl(categorical_kl(q_logits, p_logits), KL_MIN)
         batch_terms = schedule["kl_weight"] * kl - mutual_information(p_logits)

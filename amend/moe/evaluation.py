@@ -7,6 +7,7 @@ import torch
 from torch import nn
 
 from amend.data.batches import Batch
+from amend.io import Errors
 from amend.metrics import min_ade_fde, routing_accuracy, tail_table
 from amend.moe.clustering import encode_split
 from amend.moe.ranking import best_expert, expert_errors
@@ -38,23 +39,23 @@ def evaluate_amend(
     selected: dict[str, torch.Tensor],
     data: Batch,
     batch_size: int,
-) -> tuple[dict, torch.Tensor, torch.Tensor]:
-    """Metric blocks ``amend_<selection>`` and ``amend_oracle``, ``routing_accuracy``,
-    and every expert's (N, C) minADE and minFDE.
+) -> tuple[dict, Errors, torch.Tensor, torch.Tensor]:
+    """Metric blocks ``amend_<selection>`` and ``amend_oracle`` with ``routing_accuracy``,
+    the per-sample errors of each block, and every expert's (N, C) minADE and minFDE.
 
     For each selection only the selected expert runs on a sample; the errors of every
     expert are computed separately, for the oracle and the accuracies only.
     """
-    metrics: dict = {}
-    for name, chosen in selected.items():
-        pred = routed_predict(experts, data, chosen, batch_size)
-        metrics[f"amend_{name}"] = tail_table(*min_ade_fde(pred, data.future), data.difficulty)
+    errors: Errors = {
+        f"amend_{name}": min_ade_fde(routed_predict(experts, data, chosen, batch_size), data.future)
+        for name, chosen in selected.items()
+    }
     ade, fde = expert_errors(experts, data, batch_size)  # (N, C) each
     oracle = best_expert(ade, fde)[:, None]
-    best = ade.gather(1, oracle)[:, 0], fde.gather(1, oracle)[:, 0]
-    metrics["amend_oracle"] = tail_table(*best, data.difficulty)
+    errors["amend_oracle"] = ade.gather(1, oracle)[:, 0], fde.gather(1, oracle)[:, 0]
+    metrics: dict = {name: tail_table(*e, data.difficulty) for name, e in errors.items()}
     metrics["routing_accuracy"] = {
         name: {"ade": routing_accuracy(chosen, ade), "fde": routing_accuracy(chosen, fde)}
         for name, chosen in selected.items()
     }
-    return metrics, ade, fde
+    return metrics, errors, ade, fde

@@ -20,8 +20,12 @@ def test_selections_and_metrics_agree_with_the_expert_errors(hotel):
     assert set(chosen) == {"router", "cluster", "random"}
     assert all(c.shape == (300,) and c.min() >= 0 and c.max() < 3 for c in chosen.values())
 
-    metrics, ade, fde = evaluate_amend(experts, chosen, data, batch_size=128)
+    metrics, errors, ade, fde = evaluate_amend(experts, chosen, data, batch_size=128)
     assert ade.shape == fde.shape == (300, 3)
+    assert set(errors) == {f"amend_{name}" for name in (*chosen, "oracle")}
+    for name, (block_ade, block_fde) in errors.items():  # the blocks are the errors' means
+        assert metrics[name]["all"]["ade"] == pytest.approx(block_ade.mean().item())
+        assert metrics[name]["all"]["fde"] == pytest.approx(block_fde.mean().item())
     for name, selected in chosen.items():
         # the routed predictions (selected expert only) match the all-expert errors
         expected = fde[torch.arange(300), selected].mean().item()
