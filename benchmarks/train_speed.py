@@ -25,6 +25,7 @@ from amend.train import predict
 
 
 def train_speed(data, name: str, threads: int, n_batches: int, batch_size: int = 256) -> float:
+    torch.set_flush_denormal(True)  # as the stages (stages.common.seed_everything)
     torch.set_num_threads(threads)
     torch.manual_seed(0)
     model = build_backbone(BackboneConfig(name=name))
@@ -67,6 +68,7 @@ def main() -> None:
     parser.add_argument("--batches", type=int, default=60)
     parser.add_argument("--backbone", default="ewta", help="a backbone.name")
     args = parser.parse_args()
+    torch.set_flush_denormal(True)  # before the thread pool starts, as the stages
     name = BackboneConfig(name=args.backbone).name
     train = load_split(args.data / "train.npz")
     test = load_split(args.data / "val.npz")

@@ -88,8 +88,15 @@ def epoch_logger(curve: list[dict[str, float]]) -> Callable[[Epoch], None]:
 
 
 def seed_everything(seed: int) -> None:
-    """Seed torch and fix the thread count (2 measured fastest on the 2-core machine)."""
+    """Seed torch, fix the thread count (2 measured fastest on the 2-core machine) and
+    flush denormal floats to zero.
+
+    The flush is set before the first parallel operation, so the worker threads inherit
+    it: the CVAE's mixture over 25 rollouts underflows into denormals, which made its
+    later epochs 1.6 times as slow. The EWTA backbone's training is bit-identical with it.
+    """
     import torch
 
+    torch.set_flush_denormal(True)
     torch.manual_seed(seed)
     torch.set_num_threads(THREADS)

@@ -13,22 +13,22 @@ STATE_DIM = 6  # (x, y, vx, vy, ax, ay)
 class MaskedLSTM(nn.Module):
     """An LSTM over (B, T, D) that starts at each sample's first valid step.
 
-    Steps before ``first`` leave the zero state untouched, which equals running the
-    LSTM on the valid suffix only (Trajectron++ packs the sequences instead).
+    Each sequence is rotated so that its valid steps come first, run through one fused
+    ``nn.LSTM`` call, and read at its last valid step: the same as running the LSTM on
+    the valid suffix only (Trajectron++ packs the sequences instead), without a Python
+    loop over the steps.
     """
 
     def __init__(self, d_in: int, d_hidden: int):
         super().__init__()
-        self.cell = nn.LSTMCell(d_in, d_hidden)
+        self.lstm = nn.LSTM(d_in, d_hidden, batch_first=True)
 
     def forward(self, x: torch.Tensor, first: torch.Tensor) -> torch.Tensor:
-        h = x.new_zeros(len(x), self.cell.hidden_size)
-        c = torch.zeros_like(h)
-        for step in range(x.shape[1]):
-            h_new, c_new = self.cell(x[:, step], (h, c))
-            valid = (first <= step)[:, None]
-            h, c = torch.where(valid, h_new, h), torch.where(valid, c_new, c)
-        return h  # (B, H) at the last observed step t
+        steps = x.shape[1]
+        rotated = (torch.arange(steps, device=x.device) + first[:, None]) % steps
+        out, _ = self.lstm(x.gather(1, rotated[..., None].expand(-1, -1, x.shape[2])))
+        last = (steps - 1 - first)[:, None, None].expand(-1, 1, out.shape[2])
+        return out.gather(1, last)[:, 0]  # (B, H) at the last observed step t
 
 
 class Encoder(nn.Module):

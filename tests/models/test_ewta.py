@@ -78,3 +78,21 @@ def test_checkpoint_round_trip(hotel, tmp_path):
     rebuilt.load_state_dict(checkpoint["state_dict"])
     batch = next(batches(hotel, 64))
     assert torch.equal(model.predict(batch), rebuilt.predict(batch))
+
+
+def test_masked_lstm_equals_the_lstm_run_on_each_valid_suffix():
+    from amend.models.encoder import MaskedLSTM
+
+    torch.manual_seed(0)
+    lstm = MaskedLSTM(6, 32)
+    x, first = torch.randn(5, 8, 6), torch.tensor([0, 1, 3, 6, 7])
+    with torch.no_grad():
+        out = lstm(x, first)
+        for b in range(5):
+            _, (h, _) = lstm.lstm(x[b : b + 1, first[b] :])  # the valid steps alone
+            assert torch.allclose(out[b], h[0, 0], atol=1e-6), b
+        # what comes before the first valid step does not matter
+        changed = x.clone()
+        changed[4, :7] = 100.0
+        assert torch.allclose(lstm(changed, first)[4], out[4], atol=1e-6)
+        assert not torch.allclose(lstm(changed, torch.zeros_like(first))[4], out[4])
