@@ -5,7 +5,7 @@ export PATH := $(CURDIR)/$(VENV)/bin:$(PATH)
 export MLFLOW_DISABLE_TELEMETRY := true
 export DVC_NO_ANALYTICS := true
 
-.PHONY: setup reproduce readme experiment sweep legacy basis-trajectory test lint
+.PHONY: setup reproduce fold readme experiment sweep legacy basis-trajectory test lint
 
 $(VENV)/.installed: pyproject.toml
 	python3 -m venv $(VENV)
@@ -18,6 +18,15 @@ reproduce: setup
 	dvc repro
 	python -m amend.readme
 
+# `make fold FOLD=eth`: every stage of one fold (AMEND, the baselines, FEND), then the
+# report and the README; the whole reproduction as five shorter runs.
+fold: setup
+	test -n "$(FOLD)" || { echo "make fold needs FOLD=<fold>"; exit 1; }
+	dvc repro evaluate@$(FOLD) fend@$(FOLD)
+	dvc repro --glob 'baseline@$(FOLD)-*'
+	dvc repro -s report
+	python -m amend.readme
+
 # The README's results section, regenerated from reports/ (tests check it is in sync).
 readme: setup
 	python -m amend.readme
@@ -27,7 +36,7 @@ readme: setup
 # the workspace back to the committed run. Needs a committed workspace.
 RESULTS := metrics plots reports/table1.md reports/table1.csv reports/table2.md \
 	reports/table3.md reports/fig2_radar.png reports/sweeps.md reports/sweeps.png reports/seeds.md \
-	reports/intervals.md reports/expert_cluster
+	reports/intervals.md reports/timings.md reports/expert_cluster
 experiment: setup
 	test -n "$(NAME)" || { echo "make experiment needs NAME=<name>"; exit 1; }
 	dvc exp run -n $(NAME) $(SET)

@@ -372,11 +372,13 @@ stages:
     always_changed: true
     cmd: >-
       python -m stages.report --folds metrics/folds --matrices reports/expert_cluster
-      --experiments reports/experiments --summary metrics/summary.json --reports reports
+      --experiments reports/experiments --plots plots --summary metrics/summary.json
+      --reports reports
     deps:
       - metrics/folds
       - reports/expert_cluster
       - reports/experiments
+      - plots
       - stages/report.py
       - amend/report.py
       - amend/figures.py
@@ -409,4 +411,6 @@ stages:
       - reports/seeds.md:
           cache: false
       - reports/intervals.md:
+          cache: false
+      - reports/timings.md:
           cache: false

@@ -1,5 +1,7 @@
 """Stage ``report``: fold metrics -> summary.json, Tables I–III, Fig. 2, sweeps; to MLflow."""
 
+from pathlib import Path
+
 import mlflow
 
 from amend.config import flatten
@@ -8,6 +10,7 @@ from amend.io import atomic_path, load_errors, read_csv, read_json, write_csv, w
 from amend.report import (
     SWEEP_ROWS,
     SWEPT,
+    TIMED_STAGES,
     fde_matrix,
     flat_metrics,
     interval_table,
@@ -26,14 +29,34 @@ from amend.report import (
     table2_markdown,
     table3,
     table3_markdown,
+    timings_markdown,
+    training_minutes,
 )
 from amend.tracking import log_to_parent, stage_run
 from stages.common import parse_args, tracking
 
 FIG2_FOLD = "hotel"  # the paper's Fig. 2 shows the hotel test set
 
+
+def learning_curves(plots: Path, folds: list[str]) -> dict[tuple[str, str], list]:
+    """{(stage, fold): learning curves} of ``TIMED_STAGES`` found under ``plots``."""
+    curves = {}
+    for fold in folds:
+        for stage, pattern in TIMED_STAGES.items():
+            if "{method}" in stage:
+                found = sorted(plots.glob(pattern.format(fold=fold, method="*")))
+                for path in found:
+                    curves[(stage.format(method=path.stem), fold)] = [read_csv(path)]
+            else:
+                found = sorted(plots.glob(pattern.format(fold=fold)))
+                curves[(stage, fold)] = [read_csv(path) for path in found]
+    return curves
+
+
 if __name__ == "__main__":
-    args, params = parse_args(__doc__, "folds", "matrices", "experiments", "summary", "reports")
+    args, params = parse_args(
+        __doc__, "folds", "matrices", "experiments", "plots", "summary", "reports"
+    )
     per_fold = {
         fold: merge_fold(fold, {f.name: read_json(f) for f in (args.folds / fold).glob("*.json")})
         for fold in params.folds
@@ -59,6 +82,7 @@ if __name__ == "__main__":
     with stage_run(context, "report", None, {}):
         write_json(args.summary, summary)
         first = table1(per_fold, summary)
+        curves = learning_curves(args.plots, params.folds)
         intervals = {
             f"min{m.upper()}20 (m)": interval_table(errors, m, params.seed) for m in ("fde", "ade")
         }
@@ -70,6 +94,7 @@ if __name__ == "__main__":
             "sweeps.md": sweeps_markdown(sweeps),
             "seeds.md": seeds_markdown(seed_table(runs)),
             "intervals.md": intervals_markdown(intervals, summary),
+            "timings.md": timings_markdown(training_minutes(curves)),
         }
         for name, text in pages.items():
             with atomic_path(args.reports / name) as tmp:

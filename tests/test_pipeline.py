@@ -376,6 +376,9 @@ def test_every_metrics_file_has_its_per_sample_errors_and_intervals(amend_run: d
     intervals = (root / "reports/intervals.md").read_text()
     assert "| hotel | AMEND − Traj++ EWTA |" in intervals
     assert "| hotel | Contrastive (CFTP) |" in intervals
+    timings = (root / "reports/timings.md").read_text()
+    for stage in ("pretrain", "experts", "router", "AMEND part", "fend", "baseline@contrastive"):
+        assert f"| {stage} | " in timings, stage
 
 
 @pytest.mark.slow

@@ -19,6 +19,7 @@ def _reports(root: Path) -> Path:
     (reports / "sweeps.md").write_text("# Sweeps\n\n## α\n\nrows\n")
     (reports / "seeds.md").write_text("# Seeds\n\nmean ± std\n")
     (reports / "intervals.md").write_text("# Intervals\n\n## fde\n\n0.5 [0.4, 0.6]\n")
+    (reports / "timings.md").write_text("# Times\n\n| stage | hotel |\n")
     for name, leaking in (("legacy", True), ("other", False)):
         folder = reports / "experiments" / name
         (folder / "summary.json").write_text(json.dumps({"protocol": {"leaking": leaking}}))
@@ -34,6 +35,7 @@ def test_section_holds_every_page_demoted_and_only_the_leaking_experiments(tmp_p
     assert "reports/fig2_radar.png" in section and "reports/sweeps.png" in section
     assert "### Seeds\n\nmean ± std" in section
     assert "### Intervals\n\n#### fde\n\n0.5 [0.4, 0.6]" in section
+    assert "### Times\n\n| stage | hotel |" in section
     assert "Experiment `legacy`" in section and "legacy rows" in section
     assert "other rows" not in section  # leak-free experiments feed Table II and the sweeps
 
