@@ -271,13 +271,13 @@ def merge_errors(fold: str, files: dict[str, tuple[torch.Tensor, Errors]]) -> tu
     return difficulty, merged
 
 
-def interval_table(per_fold: dict[str, tuple], metric: str, seed: int) -> pd.DataFrame:
-    """95 % bootstrap intervals of the Table I methods' All and Top k % ``metric`` per
-    fold and for the plain mean over folds, with each method's paired difference to EWTA.
+def interval_scopes(per_fold: dict[str, tuple], seed: int) -> dict[str, tuple[dict, dict]]:
+    """Per fold and for the plain mean over folds: (estimates, bootstrap replicates) of
+    every method's All and Top k % minADE/minFDE, for ``interval_table``.
 
     per_fold: {fold: (difficulty, errors)}. Each fold is resampled on its own; a replicate
     of the mean is the mean of the folds' replicates (methods present in every fold).
-    Cells: the estimate on the test set itself, then the interval.
+    Estimates are the figures on the test set itself.
     """
     scopes = {}
     for i, (fold, (difficulty, errors)) in enumerate(per_fold.items()):
@@ -285,18 +285,26 @@ def interval_table(per_fold: dict[str, tuple], metric: str, seed: int) -> pd.Dat
         scopes[fold] = estimate, bootstrap_tails(errors, difficulty, BOOTSTRAP_RESAMPLES, seed + i)
     if len(per_fold) > 1:
         common = set.intersection(*(set(errors) for _, errors in per_fold.values()))
-        folds = list(scopes.values())
-        scopes["mean of folds"] = tuple(
-            {
-                method: {
-                    row: {m: sum(part[method][row][m] for part in parts) / len(parts)
-                          for m in ("ade", "fde")}
-                    for row in INTERVAL_ROWS
-                }
-                for method in common
-            }
-            for parts in ([f[0] for f in folds], [f[1] for f in folds])
-        )  # fmt: skip
+        estimates, replicates = zip(*scopes.values(), strict=True)
+        scopes["mean of folds"] = _mean_of(estimates, common), _mean_of(replicates, common)
+    return scopes
+
+
+def _mean_of(blocks: tuple[dict, ...], methods: set[str]) -> dict:
+    """{method: {row: {ade, fde}}} averaged over ``blocks`` (floats or replicate tensors)."""
+    return {
+        method: {
+            row: {m: sum(b[method][row][m] for b in blocks) / len(blocks) for m in ("ade", "fde")}
+            for row in INTERVAL_ROWS
+        }
+        for method in methods
+    }
+
+
+def interval_table(scopes: dict[str, tuple[dict, dict]], metric: str) -> pd.DataFrame:
+    """95 % bootstrap intervals of the Table I methods' All and Top k % ``metric`` in each
+    scope of ``interval_scopes``, with each method's paired difference to EWTA.
+    Cells: the estimate, then the interval."""
     records = []
     for scope, (estimate, replicates) in scopes.items():
         ranked = [m for m in TABLE1_METHODS if m in replicates]

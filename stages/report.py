@@ -13,6 +13,7 @@ from amend.report import (
     TIMED_STAGES,
     fde_matrix,
     flat_metrics,
+    interval_scopes,
     interval_table,
     intervals_markdown,
     merge_errors,
@@ -83,9 +84,8 @@ if __name__ == "__main__":
         write_json(args.summary, summary)
         first = table1(per_fold, summary)
         curves = learning_curves(args.plots, params.folds)
-        intervals = {
-            f"min{m.upper()}20 (m)": interval_table(errors, m, params.seed) for m in ("fde", "ade")
-        }
+        scopes = interval_scopes(errors, params.seed)  # one bootstrap for both metrics
+        intervals = {f"min{m.upper()}20 (m)": interval_table(scopes, m) for m in ("fde", "ade")}
         write_csv(args.reports / "table1.csv", first)
         pages = {
             "table1.md": table1_markdown(first, summary),

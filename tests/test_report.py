@@ -3,6 +3,7 @@ import torch
 
 from amend.report import (
     flat_metrics,
+    interval_scopes,
     interval_table,
     merge_errors,
     merge_fold,
@@ -202,7 +203,7 @@ def test_interval_table_per_fold_mean_of_folds_and_paired_differences():
         difficulty = torch.rand(n, generator=torch.Generator().manual_seed(10 + i))
         ewta = _errors(n, i, 1.0)
         per_fold[fold] = difficulty, {"ewta": ewta, "amend": ewta, "fend": _errors(n, 5 + i, 2.0)}
-    table = interval_table(per_fold, "fde", seed=0)
+    table = interval_table(interval_scopes(per_fold, seed=0), "fde")
     assert list(table["scope"].unique()) == ["eth", "hotel", "mean of folds"]
     eth = table[table["scope"] == "eth"].drop(columns="scope").set_index("method")
     assert list(eth.index) == [
