@@ -34,9 +34,9 @@ readme: setup
 # `make experiment NAME=<name> SET="-S key=value ..."` runs a DVC experiment, copies its
 # results to reports/experiments/<name>/ (Table II and the README read them there) and puts
 # the workspace back to the committed run. Needs a committed workspace.
-RESULTS := metrics plots reports/table1.md reports/table1.csv reports/table2.md \
-	reports/table3.md reports/fig2_radar.png reports/sweeps.md reports/sweeps.png reports/seeds.md \
-	reports/intervals.md reports/timings.md reports/expert_cluster
+RESULTS := metrics plots reports/table1.md reports/table1.csv reports/table1_legacy.md \
+	reports/table2.md reports/table3.md reports/fig2_radar.png reports/sweeps.md reports/sweeps.png \
+	reports/seeds.md reports/intervals.md reports/timings.md reports/expert_cluster
 experiment: setup
 	test -n "$(NAME)" || { echo "make experiment needs NAME=<name>"; exit 1; }
 	dvc exp run -n $(NAME) $(SET)
@@ -57,8 +57,11 @@ sweep: setup
 	done
 
 # The legacy (leaking) protocol, and Table II's clustering on trajectory endpoints.
+# `make legacy FOLD=eth` runs one fold (experiment legacy-central-eth); the report's
+# reports/table1_legacy.md assembles the folds of every archived legacy experiment.
 legacy:
-	$(MAKE) experiment NAME=legacy-central SET="-S data.derivative=central"
+	$(MAKE) experiment NAME=legacy-central$(if $(FOLD),-$(FOLD)) \
+		SET="-S data.derivative=central $(if $(FOLD),-S 'folds=[$(FOLD)]')"
 
 basis-trajectory:
 	$(MAKE) experiment NAME=basis-trajectory SET="-S cluster.basis=trajectory"

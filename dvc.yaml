@@ -398,6 +398,8 @@ stages:
           cache: false
       - reports/table1.csv:
           cache: false
+      - reports/table1_legacy.md:
+          cache: false
       - reports/table2.md:
           cache: false
       - reports/table3.md:

@@ -4,14 +4,13 @@
 
 The section between ``START`` and ``END`` is replaced by the report stage's pages of
 this workspace's run (Tables I–III, Fig. 2, the sweeps, the seeds, the bootstrap
-intervals, the training times) and Table I of every archived experiment run under the
-legacy (leaking) protocol.
+intervals, the training times) and Table I of the legacy (leaking) protocol, assembled
+from the archived experiments.
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 import re
 from pathlib import Path
 
@@ -34,8 +33,8 @@ def _demoted(markdown: str, title: str | None = None) -> str:
 
 
 def results_section(reports: Path) -> str:
-    """The generated markdown: this run's pages, Fig. 2, sweeps, then legacy experiments."""
-    pages = (*PAGES, "sweeps.md", "seeds.md", "intervals.md", "timings.md")
+    """The generated markdown: this run's pages, Fig. 2, sweeps, then the legacy Table I."""
+    pages = (*PAGES, "sweeps.md", "seeds.md", "intervals.md", "timings.md", "table1_legacy.md")
     missing = [p for p in pages if not (reports / p).is_file()]
     if missing:
         raise FileNotFoundError(f"{reports}: no {', '.join(missing)}; run `dvc repro report`")
@@ -50,13 +49,7 @@ def results_section(reports: Path) -> str:
     parts.append(_demoted((reports / "seeds.md").read_text()))
     parts.append(_demoted((reports / "intervals.md").read_text()))
     parts.append(_demoted((reports / "timings.md").read_text()))
-    for summary_path in sorted((reports / "experiments").glob("*/summary.json")):
-        if not json.loads(summary_path.read_text())["protocol"]["leaking"]:
-            continue
-        name = summary_path.parent.name
-        text = (summary_path.parent / "table1.md").read_text()
-        title = f"Experiment `{name}`: {_heading(text)} (LEGACY protocol, LEAKING)"
-        parts.append(_demoted(text, title))
+    parts.append(_demoted((reports / "table1_legacy.md").read_text()))
     return "\n".join(parts)
 
 

@@ -16,6 +16,7 @@ from amend.report import (
     interval_scopes,
     interval_table,
     intervals_markdown,
+    legacy_table1_markdown,
     merge_errors,
     merge_fold,
     seed_table,
@@ -54,6 +55,20 @@ def learning_curves(plots: Path, folds: list[str]) -> dict[tuple[str, str], list
     return curves
 
 
+def archived_run(summary_path: Path) -> dict:
+    """An archived experiment: its summary, validation metrics and per-fold test metrics
+    (of the folds it ran; ``make experiment`` copies the workspace's others beside them)."""
+    folder, summary = summary_path.parent, read_json(summary_path)
+    folds = {
+        fold: merge_fold(
+            fold, {f.name: read_json(f) for f in (folder / "folds" / fold).glob("*.json")}
+        )
+        for fold in summary["n_test"]
+    }
+    val = {f.stem: read_json(f) for f in sorted((folder / "val").glob("*.json"))}
+    return {"summary": summary, "val": val, "folds": folds}
+
+
 if __name__ == "__main__":
     args, params = parse_args(
         __doc__, "folds", "matrices", "experiments", "plots", "summary", "reports"
@@ -70,10 +85,7 @@ if __name__ == "__main__":
     setup = {"seed": params.seed, **flatten(params, "cluster", "expert", "route")}
     summary = summarise(per_fold, params.data.derivative, setup)
     archived = {
-        path.parent.name: {
-            "summary": read_json(path),
-            "val": {f.stem: read_json(f) for f in sorted((path.parent / "val").glob("*.json"))},
-        }
+        path.parent.name: archived_run(path)
         for path in sorted(args.experiments.glob("*/summary.json"))
     }
     runs = {"this run": summary} | {f"experiment {k}": v["summary"] for k, v in archived.items()}
@@ -89,6 +101,7 @@ if __name__ == "__main__":
         write_csv(args.reports / "table1.csv", first)
         pages = {
             "table1.md": table1_markdown(first, summary),
+            "table1_legacy.md": legacy_table1_markdown(archived),
             "table2.md": table2_markdown(table2(runs), summary),
             "table3.md": table3_markdown(table3(per_fold, summary), summary),
             "sweeps.md": sweeps_markdown(sweeps),

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import pytest
@@ -12,22 +11,18 @@ from amend.readme import END, START, results_section, update_readme
 
 def _reports(root: Path) -> Path:
     reports = root / "reports"
-    (reports / "experiments" / "legacy").mkdir(parents=True)
-    (reports / "experiments" / "other").mkdir(parents=True)
+    reports.mkdir()
     for page in ("table1", "table2", "table3"):
         (reports / f"{page}.md").write_text(f"# {page} title\n\nbody of {page}\n\n## detail\n")
     (reports / "sweeps.md").write_text("# Sweeps\n\n## α\n\nrows\n")
     (reports / "seeds.md").write_text("# Seeds\n\nmean ± std\n")
     (reports / "intervals.md").write_text("# Intervals\n\n## fde\n\n0.5 [0.4, 0.6]\n")
     (reports / "timings.md").write_text("# Times\n\n| stage | hotel |\n")
-    for name, leaking in (("legacy", True), ("other", False)):
-        folder = reports / "experiments" / name
-        (folder / "summary.json").write_text(json.dumps({"protocol": {"leaking": leaking}}))
-        (folder / "table1.md").write_text(f"# Table I\n\n{name} rows\n")
+    (reports / "table1_legacy.md").write_text("# Table I (LEGACY)\n\nlegacy rows\n")
     return reports
 
 
-def test_section_holds_every_page_demoted_and_only_the_leaking_experiments(tmp_path):
+def test_section_holds_every_page_demoted(tmp_path):
     section = results_section(_reports(tmp_path))
     for page in ("table1", "table2", "table3"):
         assert f"### {page} title\n\nbody of {page}" in section
@@ -36,8 +31,7 @@ def test_section_holds_every_page_demoted_and_only_the_leaking_experiments(tmp_p
     assert "### Seeds\n\nmean ± std" in section
     assert "### Intervals\n\n#### fde\n\n0.5 [0.4, 0.6]" in section
     assert "### Times\n\n| stage | hotel |" in section
-    assert "Experiment `legacy`" in section and "legacy rows" in section
-    assert "other rows" not in section  # leak-free experiments feed Table II and the sweeps
+    assert "### Table I (LEGACY)\n\nlegacy rows" in section
 
 
 def test_update_replaces_only_the_section_and_is_idempotent(tmp_path):

@@ -5,6 +5,8 @@ from amend.report import (
     flat_metrics,
     interval_scopes,
     interval_table,
+    legacy_folds,
+    legacy_table1_markdown,
     merge_errors,
     merge_fold,
     seed_table,
@@ -60,6 +62,25 @@ def test_legacy_tables_say_they_leak():
     assert "LEGACY" in text and "LEAK" in text
     clean = summarise(PER_FOLD, "backward")
     assert "LEAK" not in table1_markdown(table1(PER_FOLD, clean), clean)
+
+
+def test_legacy_table_assembles_folds_of_leaking_experiments_the_last_by_name_winning():
+    def run(derivative: str, per_fold: dict) -> dict:
+        return {"summary": summarise(per_fold, derivative), "folds": per_fold}
+
+    eth_again = {"eth": {"n_test": 100, "ewta": _block(3.0)}}
+    runs = {
+        "legacy-central-eth": run("central", eth_again),
+        "legacy-central": run("central", PER_FOLD),
+        "alpha-0": run("backward", {"hotel": {"n_test": 50, "ewta": _block(9.0)}}),
+    }
+    per_fold, sources = legacy_folds(runs)
+    assert sources == {"eth": "legacy-central-eth", "univ": "legacy-central"}
+    assert per_fold["eth"] == eth_again["eth"] and per_fold["univ"] == PER_FOLD["univ"]
+    text = legacy_table1_markdown(runs)
+    assert "LEAKING" in text and "eth from `legacy-central-eth`" in text
+    assert "| 5-fold mean | Traj++ EWTA | 2.00/10.00 |" in text  # Top 1 % FDE (12 + 8) / 2
+    assert "No leaking experiment" in legacy_table1_markdown({"alpha-0": runs["alpha-0"]})
 
 
 def test_flat_metrics_names():
