@@ -5,7 +5,7 @@ export PATH := $(CURDIR)/$(VENV)/bin:$(PATH)
 export MLFLOW_DISABLE_TELEMETRY := true
 export DVC_NO_ANALYTICS := true
 
-.PHONY: setup reproduce fold readme experiment sweep legacy basis-trajectory test lint
+.PHONY: setup reproduce fold readme experiment sweep seeds legacy basis-trajectory test lint
 
 $(VENV)/.installed: pyproject.toml
 	python3 -m venv $(VENV)
@@ -31,7 +31,8 @@ fold: setup
 readme: setup
 	python -m amend.readme
 
-# `make experiment NAME=<name> SET="-S key=value ..."` runs a DVC experiment, copies its
+# `make experiment NAME=<name> SET="-S key=value ..." [TARGETS="evaluate@hotel"]` runs a DVC
+# experiment (of TARGETS and what they need only, then the report, if given), copies its
 # results to reports/experiments/<name>/ (Table II and the README read them there) and puts
 # the workspace back to the committed run. Needs a committed workspace.
 RESULTS := metrics plots reports/table1.md reports/table1.csv reports/table1_legacy.md \
@@ -39,7 +40,8 @@ RESULTS := metrics plots reports/table1.md reports/table1.csv reports/table1_leg
 	reports/seeds.md reports/intervals.md reports/timings.md reports/expert_cluster
 experiment: setup
 	test -n "$(NAME)" || { echo "make experiment needs NAME=<name>"; exit 1; }
-	dvc exp run -n $(NAME) $(SET)
+	dvc exp run -n $(NAME) $(SET) $(TARGETS)
+	$(if $(TARGETS),dvc repro -s report)
 	rm -rf reports/experiments/$(NAME) && mkdir -p reports/experiments/$(NAME)
 	cp -r metrics/summary.json metrics/folds metrics/val $(filter reports/%,$(RESULTS)) dvc.lock \
 		reports/experiments/$(NAME)/
@@ -53,8 +55,15 @@ sweep: setup
 	test -n "$(KEY)" -a -n "$(VALUES)" || { echo 'make sweep needs KEY=<param> VALUES="<v> ..."'; exit 1; }
 	for value in $(VALUES); do \
 		$(MAKE) experiment NAME=$(lastword $(subst ., ,$(KEY)))-$$value$(if $(FOLD),-$(FOLD)) \
-			SET="-S $(KEY)=$$value $(if $(FOLD),-S 'folds=[$(FOLD)]')" || exit 1; \
+			SET="-S $(KEY)=$$value $(if $(FOLD),-S 'folds=[$(FOLD)]')" TARGETS="$(TARGETS)" || exit 1; \
 	done
+
+# `make seeds [FOLD=hotel]`: the default AMEND and EWTA pipelines (every stage up to
+# evaluate, not the baselines) with seeds 1 and 2, for reports/seeds.md; with FOLD, seed 0
+# too (this run's fold), since a one-fold run groups only with one-fold runs.
+seeds:
+	$(MAKE) sweep KEY=seed VALUES="$(if $(FOLD),0 )1 2" FOLD=$(FOLD) \
+		TARGETS="evaluate$(if $(FOLD),@$(FOLD))"
 
 # The legacy (leaking) protocol, and Table II's clustering on trajectory endpoints.
 # `make legacy FOLD=eth` runs one fold (experiment legacy-central-eth); the report's
