@@ -55,16 +55,16 @@ def learning_curves(plots: Path, folds: list[str]) -> dict[tuple[str, str], list
     return curves
 
 
+def fold_metrics(folds: Path, fold: str) -> dict:
+    """A fold's metrics files under ``folds`` (``metrics/folds`` or an archive's) as one."""
+    return merge_fold(fold, {f.name: read_json(f) for f in (folds / fold).glob("*.json")})
+
+
 def archived_run(summary_path: Path) -> dict:
     """An archived experiment: its summary, validation metrics and per-fold test metrics
     (of the folds it ran; ``make experiment`` copies the workspace's others beside them)."""
     folder, summary = summary_path.parent, read_json(summary_path)
-    folds = {
-        fold: merge_fold(
-            fold, {f.name: read_json(f) for f in (folder / "folds" / fold).glob("*.json")}
-        )
-        for fold in summary["n_test"]
-    }
+    folds = {fold: fold_metrics(folder / "folds", fold) for fold in summary["n_test"]}
     val = {f.stem: read_json(f) for f in sorted((folder / "val").glob("*.json"))}
     return {"summary": summary, "val": val, "folds": folds}
 
@@ -73,10 +73,7 @@ if __name__ == "__main__":
     args, params = parse_args(
         __doc__, "folds", "matrices", "experiments", "plots", "summary", "reports"
     )
-    per_fold = {
-        fold: merge_fold(fold, {f.name: read_json(f) for f in (args.folds / fold).glob("*.json")})
-        for fold in params.folds
-    }
+    per_fold = {fold: fold_metrics(args.folds, fold) for fold in params.folds}
     errors = {}  # per-sample errors, of the folds that have them
     for fold in params.folds:
         files = {f.name: load_errors(f) for f in sorted((args.folds / fold).glob("*.npz"))}
