@@ -477,11 +477,16 @@ def sweep_table(runs: dict[str, dict]) -> pd.DataFrame:
 
 
 def sweep_groups(table: pd.DataFrame, key: str) -> list[pd.DataFrame]:
-    """Runs that differ only in ``key`` (same folds, protocol and other setup), ≥ 2 values."""
+    """Runs that differ only in ``key`` (same folds, protocol and other setup), ≥ 2 values;
+    a setup archived under several names (``seed-0-hotel``, ``alpha-0.5-hotel``) counts
+    once, under its first name."""
     if table.empty:
         return []
     fixed = ["folds", "protocol", *(k for k in SETUP_KEYS if k != key)]
-    groups = [g.sort_values(key, key=lambda s: s.astype(float)) for _, g in table.groupby(fixed)]
+    groups = [
+        g.drop_duplicates(key).sort_values(key, key=lambda s: s.astype(float))
+        for _, g in table.groupby(fixed)
+    ]
     return [g for g in groups if g[key].nunique() > 1]
 
 
@@ -491,14 +496,15 @@ SEEDED_METHODS = ("ewta", "amend")  # the rows issue-level claims compare across
 def seed_table(runs: dict[str, dict]) -> pd.DataFrame:
     """Mean ± std (over seeds, ddof 1) of each Table I cell, plain mean over folds, for
     every group of runs (this run and archived experiments: {source: summary}) that differ
-    in ``seed`` only."""
+    in ``seed`` only; a seed run under several names counts once, under its first."""
     table = pd.DataFrame.from_records(
         [{"source": source, **_setup_columns(summary)} for source, summary in runs.items()]
     )
     records = []
     fixed = ["folds", "protocol", *(k for k in SETUP_KEYS if k != "seed")]
     for _, group in table.groupby(fixed):
-        if group["seed"].nunique() < 2:
+        group = group.drop_duplicates("seed")
+        if len(group) < 2:
             continue
         summaries = [runs[source] for source in group["source"]]
         setup = group.iloc[0][fixed].to_dict()

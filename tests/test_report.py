@@ -174,6 +174,7 @@ def test_sweeps_group_runs_that_differ_in_alpha_only_and_mark_the_lowest_validat
         "alpha-1": _sweep_run(1.0, 0.7),
         "alpha-0": _sweep_run(0.0, 0.9),
         "alpha-0.5": _sweep_run(0.5, 0.4),
+        "seed-0": _sweep_run(0.5, 0.4),  # the same setup under another name: counted once
         "basis-trajectory": _sweep_run(0.5, 0.1, basis="trajectory"),  # no sweep of its own
         "alpha-0-hotel": _sweep_run(0.0, 0.2, folds=hotel),  # other folds: another sweep
         "ewta-only": {"summary": summarise(PER_FOLD, "backward"), "val": {}},  # no AMEND
@@ -201,6 +202,7 @@ def test_seed_table_gives_mean_and_sample_std_over_runs_that_differ_in_seed_only
         "this run": run(0, 0.5),
         "experiment seed-1": run(1, 0.7),
         "experiment seed-2": run(2, 0.6),
+        "experiment alpha-0.5": run(0, 0.5),  # this run's setup again: counted once
         "experiment alpha-1": run(0, 0.9, alpha=1.0),  # another setup: no seed group
     }
     table = seed_table(runs)
