@@ -67,18 +67,19 @@ def methods(fold_metrics: dict) -> list[str]:
     return [key for key in fold_metrics if key != "n_test"]
 
 
-def merge_fold(fold: str, files: dict[str, dict]) -> dict:
-    """One fold's metrics files (one per stage: ewta.json, amend.json) as one mapping."""
+def merge_fold(files: dict[str, dict]) -> dict:
+    """One fold's metrics files ({path: payload}, one per stage: ewta.json, amend.json) as
+    one mapping."""
     merged: dict = {}
-    for name, payload in sorted(files.items()):
+    for path, payload in sorted(files.items()):
         if "n_test" in merged and payload["n_test"] != merged["n_test"]:
             raise ValueError(
-                f"metrics/folds/{fold}/{name}: n_test {payload['n_test']} differs from "
+                f"{path}: n_test {payload['n_test']} differs from "
                 f"{merged['n_test']} in the fold's other files"
             )
         clash = set(methods(payload)) & set(methods(merged))
         if clash:
-            raise ValueError(f"metrics/folds/{fold}/{name}: methods {sorted(clash)} twice")
+            raise ValueError(f"{path}: methods {sorted(clash)} twice")
         merged.update(payload)
     return merged
 
@@ -298,13 +299,13 @@ INTERVAL_ROWS = ("top1", "top3", "top5", "all")
 REFERENCE = "ewta"  # the paired differences of reports/intervals.md are against EWTA
 
 
-def merge_errors(fold: str, files: dict[str, tuple[torch.Tensor, Errors]]) -> tuple:
-    """One fold's per-sample error files (``<stage>.npz``) as (difficulty, errors): every
-    file must hold the same test samples in the same order."""
+def merge_errors(files: dict[str, tuple[torch.Tensor, Errors]]) -> tuple:
+    """One fold's per-sample error files ({path: contents}, one ``<stage>.npz`` per stage)
+    as (difficulty, errors): every file must hold the same test samples in the same order."""
     difficulty, merged = None, {}
-    for name, (file_difficulty, errors) in sorted(files.items()):
+    for path, (file_difficulty, errors) in sorted(files.items()):
         if difficulty is not None and not torch.equal(file_difficulty, difficulty):
-            raise ValueError(f"metrics/folds/{fold}/{name}: other test samples than its fold's")
+            raise ValueError(f"{path}: other test samples than its fold's")
         difficulty = file_difficulty
         merged.update(errors)
     return difficulty, merged

@@ -57,7 +57,7 @@ def learning_curves(plots: Path, folds: list[str]) -> dict[tuple[str, str], list
 
 def fold_metrics(folds: Path, fold: str) -> dict:
     """A fold's metrics files under ``folds`` (``metrics/folds`` or an archive's) as one."""
-    return merge_fold(fold, {f.name: read_json(f) for f in (folds / fold).glob("*.json")})
+    return merge_fold({str(f): read_json(f) for f in (folds / fold).glob("*.json")})
 
 
 def archived_run(summary_path: Path) -> dict:
@@ -76,9 +76,9 @@ if __name__ == "__main__":
     per_fold = {fold: fold_metrics(args.folds, fold) for fold in params.folds}
     errors = {}  # per-sample errors, of the folds that have them
     for fold in params.folds:
-        files = {f.name: load_errors(f) for f in sorted((args.folds / fold).glob("*.npz"))}
+        files = {str(f): load_errors(f) for f in (args.folds / fold).glob("*.npz")}
         if files:
-            errors[fold] = merge_errors(fold, files)
+            errors[fold] = merge_errors(files)
     setup = {"seed": params.seed, **flatten(params, "cluster", "expert", "route")}
     summary = summarise(per_fold, params.data.derivative, setup)
     archived = {

@@ -90,12 +90,13 @@ def test_flat_metrics_names():
 def test_merge_fold_joins_stage_files_and_checks_them():
     ewta = {"n_test": 100, "ewta": _block(1.0)}
     amend = {"n_test": 100, "amend": _block(0.5), "routing_accuracy": {"router": {"ade": 0.4}}}
-    merged = merge_fold("eth", {"ewta.json": ewta, "amend.json": amend})
+    merged = merge_fold({"eth/ewta.json": ewta, "eth/amend.json": amend})
     assert set(merged) == {"n_test", "ewta", "amend", "routing_accuracy"}
-    with pytest.raises(ValueError, match=r"metrics/folds/eth/\w+.json: n_test \d+ differs"):
-        merge_fold("eth", {"ewta.json": ewta, "amend.json": {**amend, "n_test": 99}})
-    with pytest.raises(ValueError, match=r"methods \['ewta'\] twice"):
-        merge_fold("eth", {"ewta.json": ewta, "x.json": {"n_test": 100, "ewta": _block(1.0)}})
+    archived = "reports/experiments/x/folds/eth/amend.json"  # errors name the file read
+    with pytest.raises(ValueError, match=f"^{archived}: n_test 99 differs"):
+        merge_fold({"eth/ewta.json": ewta, archived: {**amend, "n_test": 99}})
+    with pytest.raises(ValueError, match=r"^eth/x.json: methods \['ewta'\] twice"):
+        merge_fold({"eth/ewta.json": ewta, "eth/x.json": {"n_test": 100, "ewta": _block(1.0)}})
 
 
 AMEND_FOLDS = {
@@ -256,11 +257,11 @@ def test_interval_table_per_fold_mean_of_folds_and_paired_differences():
 def test_merge_errors_rejects_files_of_other_test_samples():
     errors, difficulty = {"ewta": _errors(10, 0, 1.0)}, torch.arange(10.0)
     files = {"ewta.npz": (difficulty, errors), "fend.npz": (difficulty, {"fend": errors["ewta"]})}
-    merged_difficulty, merged = merge_errors("eth", files)
+    merged_difficulty, merged = merge_errors(files)
     assert torch.equal(merged_difficulty, difficulty) and set(merged) == {"ewta", "fend"}
     other = difficulty + 1, errors
-    with pytest.raises(ValueError, match=r"metrics/folds/eth/fend.npz: other test samples"):
-        merge_errors("eth", {"ewta.npz": (difficulty, errors), "fend.npz": other})
+    with pytest.raises(ValueError, match=r"^fend.npz: other test samples"):
+        merge_errors({"ewta.npz": (difficulty, errors), "fend.npz": other})
 
 
 def test_training_minutes_take_the_longest_expert_and_sum_the_amend_part():
