@@ -42,9 +42,13 @@ experiment: setup
 	test -n "$(NAME)" || { echo "make experiment needs NAME=<name>"; exit 1; }
 	dvc exp run -n $(NAME) $(SET) $(TARGETS)
 	$(if $(TARGETS),dvc repro -s report)
-	rm -rf reports/experiments/$(NAME) && mkdir -p reports/experiments/$(NAME)
-	cp -r metrics/summary.json metrics/folds metrics/val $(filter reports/%,$(RESULTS)) dvc.lock \
-		reports/experiments/$(NAME)/
+	rm -rf reports/experiments/$(NAME) && mkdir -p reports/experiments/$(NAME)/folds \
+		reports/experiments/$(NAME)/val
+	cp -r metrics/summary.json $(filter reports/%,$(RESULTS)) dvc.lock reports/experiments/$(NAME)/
+	for fold in $$(python -c 'import json; print(*json.load(open("metrics/summary.json"))["n_test"])'); do \
+		cp -r metrics/folds/$$fold reports/experiments/$(NAME)/folds/ || exit 1; \
+		[ ! -e metrics/val/$$fold.json ] || cp metrics/val/$$fold.json reports/experiments/$(NAME)/val/; \
+	done
 	git checkout HEAD -- params.yaml dvc.lock $(RESULTS)
 	dvc checkout --allow-missing
 

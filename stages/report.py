@@ -61,11 +61,12 @@ def fold_metrics(folds: Path, fold: str) -> dict:
 
 
 def archived_run(summary_path: Path) -> dict:
-    """An archived experiment: its summary, validation metrics and per-fold test metrics
-    (of the folds it ran; ``make experiment`` copies the workspace's others beside them)."""
+    """An archived experiment: its summary, and the validation and per-fold test metrics
+    of the folds it ran (not of any other fold's files beside them)."""
     folder, summary = summary_path.parent, read_json(summary_path)
     folds = {fold: fold_metrics(folder / "folds", fold) for fold in summary["n_test"]}
-    val = {f.stem: read_json(f) for f in sorted((folder / "val").glob("*.json"))}
+    val_files = (folder / "val" / f"{fold}.json" for fold in summary["n_test"])
+    val = {f.stem: read_json(f) for f in val_files if f.exists()}
     return {"summary": summary, "val": val, "folds": folds}
 
 

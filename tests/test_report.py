@@ -285,3 +285,17 @@ def test_training_minutes_take_the_longest_expert_and_sum_the_amend_part():
     assert pd.isna(table.loc["AMEND part", "eth"])  # no experts there
     assert table.loc["pretrain", "sum of folds"] == 4.0
     assert table.loc["baseline@trajectron", "eth"] == 5.0
+
+
+def test_an_archived_run_reads_only_the_folds_it_ran(tmp_path):
+    from amend.io import write_json
+    from stages.report import archived_run
+
+    summary = summarise({"eth": PER_FOLD["eth"]}, "backward")
+    write_json(tmp_path / "summary.json", summary)
+    for fold, metrics in PER_FOLD.items():  # univ: the workspace's, beside the archive's eth
+        write_json(tmp_path / "folds" / fold / "ewta.json", metrics)
+        write_json(tmp_path / "val" / f"{fold}.json", {"amend": {"top5": {"ade": 0, "fde": 0}}})
+    run = archived_run(tmp_path / "summary.json")
+    assert set(run["folds"]) == set(run["val"]) == {"eth"}
+    assert run["folds"]["eth"] == PER_FOLD["eth"] and run["summary"] == summary
