@@ -206,12 +206,16 @@ def test_seed_table_gives_mean_and_sample_std_over_runs_that_differ_in_seed_only
         "experiment alpha-0.5": run(0, 0.5),  # this run's setup again: counted once
         "experiment alpha-1": run(0, 0.9, alpha=1.0),  # another setup: no seed group
     }
-    table = seed_table(runs)
-    assert table["method"].tolist() == ["Traj++ EWTA", "AMEND"]
-    amend = table.set_index("method").loc["AMEND"]
+    table = seed_table(runs).set_index("method")
+    assert table.index.tolist() == ["Traj++ EWTA", "AMEND", "AMEND − EWTA"]
+    amend = table.loc["AMEND"]
     assert amend["seeds"] == "0+1+2" and amend["expert.alpha"] == "0.5"
     # All FDE of AMEND: 0.5, 0.7, 0.6 -> mean 0.6, sample std 0.1; ADE 0.5 in every run
     assert amend["all"] == "0.50±0.00/0.60±0.10"
+    # EWTA's All FDE is 1.5 in every seed (eth 1.0, univ 2.0), ADE 0.5 like AMEND's: the
+    # differences -1.0, -0.8, -0.9 -> mean -0.9, std 0.1; ADE +0.00 in every seed
+    assert table.loc["Traj++ EWTA", "all"] == "0.50±0.00/1.50±0.00"
+    assert table.loc["AMEND − EWTA", "all"] == "+0.00±0.00/-0.90±0.10"
     assert seed_table({"this run": run(0, 0.5)}).empty
     assert "No runs differ in seed only yet." in seeds_markdown(seed_table({"r": run(0, 0.5)}))
 
