@@ -66,23 +66,15 @@ def sweep_figure(panels: dict[str, list[pd.DataFrame]], columns: tuple[str, ...]
 
     panels: {parameter: its sweeps (``report.sweep_groups``)}; a panel without one says so.
     """
-    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]  # one per column
-    styles = ("-", "--", ":", "-.")  # one per sweep
     figure, axes = plt.subplots(1, len(panels), figsize=(5 * len(panels), 4), squeeze=False)
     for ax, (key, groups) in zip(axes[0], panels.items(), strict=True):
-        for i, group in enumerate(groups):
-            for j, column in enumerate(columns):
-                ax.plot(
-                    group[key].astype(float),
-                    group[column],
-                    marker="o",
-                    color=colours[j % len(colours)],
-                    linestyle=styles[i % len(styles)],
-                    label=f"{column} ({group['folds'].iloc[0]})",
-                )
+        for group in groups:
+            for column in columns:
+                label = f"{column} ({group['folds'].iloc[0]})"
+                ax.plot(group[key].astype(float), group[column], marker="o", label=label)
         ax.set(xlabel=key, ylabel="test minFDE20 (m)")
         if groups:
-            ax.legend(fontsize="small", ncol=2, loc="upper center", bbox_to_anchor=(0.5, -0.15))
+            ax.legend(fontsize="small")
         else:
             ax.text(0.5, 0.5, "no sweep archived", ha="center", transform=ax.transAxes)
     return figure
