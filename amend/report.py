@@ -483,12 +483,16 @@ def sweep_groups(table: pd.DataFrame, key: str) -> list[pd.DataFrame]:
     once, under its first name."""
     if table.empty:
         return []
-    fixed = ["folds", "protocol", *(k for k in SETUP_KEYS if k != key)]
     groups = [
         g.drop_duplicates(key).sort_values(key, key=lambda s: s.astype(float))
-        for _, g in table.groupby(fixed)
+        for _, g in table.groupby(_fixed_keys(key))
     ]
-    return [g for g in groups if g[key].nunique() > 1]
+    return [g for g in groups if len(g) > 1]
+
+
+def _fixed_keys(key: str) -> list[str]:
+    """The columns a sweep of ``key`` holds fixed."""
+    return ["folds", "protocol", *(k for k in SETUP_KEYS if k != key)]
 
 
 SEEDED_METHODS = ("ewta", "amend")  # the rows issue-level claims compare across seeds
@@ -519,14 +523,10 @@ def seed_table(runs: dict[str, dict]) -> pd.DataFrame:
         [{"source": source, **_setup_columns(summary)} for source, summary in runs.items()]
     )
     records = []
-    fixed = ["folds", "protocol", *(k for k in SETUP_KEYS if k != "seed")]
-    for _, group in table.groupby(fixed):
-        group = group.drop_duplicates("seed")
-        if len(group) < 2:
-            continue
+    for group in sweep_groups(table, "seed"):
         summaries = [runs[source] for source in group["source"]]
-        setup = group.iloc[0][fixed].to_dict()
-        seeds = "+".join(sorted(group["seed"], key=int))
+        setup = group.iloc[0][_fixed_keys("seed")].to_dict()
+        seeds = "+".join(group["seed"])
         values = {
             method: _seed_values(summaries, method)
             for method in SEEDED_METHODS
