@@ -506,7 +506,7 @@ def _seed_values(summaries: list[dict], method: str) -> np.ndarray:
 
 def _seed_cells(pairs: np.ndarray, signed: bool = False) -> dict[str, str]:
     """(seeds, ROWS, ade/fde) values as mean ± sample std cells (ddof 1) over the seeds."""
-    mean, std = pairs.mean(0), pairs.std(0, ddof=1)
+    mean, std = pairs.mean(0).round(2) + 0.0, pairs.std(0, ddof=1)  # + 0.0: no "-0.00"
     sign = "+" if signed else ""
     return {
         row: f"{mean[i, 0]:{sign}.2f}±{std[i, 0]:.2f}/{mean[i, 1]:{sign}.2f}±{std[i, 1]:.2f}"

@@ -216,6 +216,9 @@ def test_seed_table_gives_mean_and_sample_std_over_runs_that_differ_in_seed_only
     # differences -1.0, -0.8, -0.9 -> mean -0.9, std 0.1; ADE +0.00 in every seed
     assert table.loc["Traj++ EWTA", "all"] == "0.50±0.00/1.50±0.00"
     assert table.loc["AMEND − EWTA", "all"] == "+0.00±0.00/-0.90±0.10"
+    # AMEND's All FDE 1.499 against EWTA's 1.5 in both seeds: -0.001 shows as +0.00
+    tiny = seed_table({f"seed-{s}": run(s, 1.499) for s in range(2)}).set_index("method")
+    assert tiny.loc["AMEND − EWTA", "all"] == "+0.00±0.00/+0.00±0.00"
     assert seed_table({"this run": run(0, 0.5)}).empty
     assert "No runs differ in seed only yet." in seeds_markdown(seed_table({"r": run(0, 0.5)}))
 
