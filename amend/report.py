@@ -390,10 +390,14 @@ def intervals_markdown(tables: dict[str, pd.DataFrame], summary: dict) -> str:
     return header + "".join(sections)
 
 
+def _number(value: float, signed: bool) -> str:
+    """``value`` to 2 decimals; ``signed``: with its sign, one that rounds to zero as +0.00."""
+    return f"{round(float(value), 2) + 0.0:{'+' if signed else ''}.2f}"
+
+
 def _interval_cell(estimate: float, replicates: torch.Tensor, signed: bool = False) -> str:
     low, high = percentile_interval(replicates)
-    sign = "+" if signed else ""
-    return f"{estimate:{sign}.2f} [{low:{sign}.2f}, {high:{sign}.2f}]"
+    return f"{_number(estimate, signed)} [{_number(low, signed)}, {_number(high, signed)}]"
 
 
 TIMED_STAGES = {  # stage: its learning curves under plots/, {fold} and {method} filled in
@@ -506,10 +510,10 @@ def _seed_values(summaries: list[dict], method: str) -> np.ndarray:
 
 def _seed_cells(pairs: np.ndarray, signed: bool = False) -> dict[str, str]:
     """(seeds, ROWS, ade/fde) values as mean ± sample std cells (ddof 1) over the seeds."""
-    mean, std = pairs.mean(0).round(2) + 0.0, pairs.std(0, ddof=1)  # + 0.0: no "-0.00"
-    sign = "+" if signed else ""
+    mean, std = pairs.mean(0), pairs.std(0, ddof=1)
     return {
-        row: f"{mean[i, 0]:{sign}.2f}±{std[i, 0]:.2f}/{mean[i, 1]:{sign}.2f}±{std[i, 1]:.2f}"
+        row: f"{_number(mean[i, 0], signed)}±{std[i, 0]:.2f}/"
+        f"{_number(mean[i, 1], signed)}±{std[i, 1]:.2f}"
         for i, row in enumerate(ROWS)
     }
 
