@@ -484,9 +484,13 @@ def sweep_table(runs: dict[str, dict]) -> pd.DataFrame:
 def sweep_groups(table: pd.DataFrame, key: str) -> list[pd.DataFrame]:
     """Runs that differ only in ``key`` (same folds, protocol and other setup), ≥ 2 values;
     a setup archived under several names (``seed-0-hotel``, ``alpha-0.5-hotel``) counts
-    once, under its first name."""
+    once: under the name ``make sweep`` gives a run of this key (``seed-…`` in the seed
+    sweep; an archive of older code may share its setup), else under its first name."""
     if table.empty:
         return []
+    sweep_name = f"{key.split('.')[-1]}-"  # make sweep: <last part of key>-<value>[-<fold>]
+    named = table["experiment"].str.split().str[-1].str.startswith(sweep_name)
+    table = table.iloc[np.argsort(~named.to_numpy(), kind="stable")]
     groups = [
         g.drop_duplicates(key).sort_values(key, key=lambda s: s.astype(float))
         for _, g in table.groupby(_fixed_keys(key))
@@ -524,11 +528,11 @@ def seed_table(runs: dict[str, dict]) -> pd.DataFrame:
     in ``seed`` only; a seed run under several names counts once, under its first. Below
     the methods, ``AMEND − EWTA``: mean ± std over the seeds of each seed's difference."""
     table = pd.DataFrame.from_records(
-        [{"source": source, **_setup_columns(summary)} for source, summary in runs.items()]
+        [{"experiment": source, **_setup_columns(summary)} for source, summary in runs.items()]
     )
     records = []
     for group in sweep_groups(table, "seed"):
-        summaries = [runs[source] for source in group["source"]]
+        summaries = [runs[source] for source in group["experiment"]]
         setup = group.iloc[0][_fixed_keys("seed")].to_dict()
         seeds = "+".join(group["seed"])
         values = {

@@ -194,9 +194,12 @@ def test_sweeps_group_runs_that_differ_in_alpha_only_and_mark_the_lowest_validat
     assert "No archived experiments vary it yet." in text  # the C section
 
 
+HOTEL = {"hotel": AMEND_FOLDS["eth"]}
+
+
 def test_seed_table_gives_mean_and_sample_std_over_runs_that_differ_in_seed_only():
-    def run(seed: int, scale: float, alpha: float = 0.5) -> dict:
-        folds = {f: {**m, "amend": _block(scale)} for f, m in AMEND_FOLDS.items()}
+    def run(seed: int, scale: float, alpha: float = 0.5, folds=AMEND_FOLDS) -> dict:
+        folds = {f: {**m, "amend": _block(scale)} for f, m in folds.items()}
         return summarise(folds, "backward", {**SETUP, "seed": seed, "expert.alpha": alpha})
 
     runs = {
@@ -204,9 +207,16 @@ def test_seed_table_gives_mean_and_sample_std_over_runs_that_differ_in_seed_only
         "experiment seed-1": run(1, 0.7),
         "experiment seed-2": run(2, 0.6),
         "experiment alpha-0.5": run(0, 0.5),  # this run's setup again: counted once
+        "experiment alpha-0.5-hotel": run(0, 0.1, folds=HOTEL),  # older code, seed 0 …
+        "experiment seed-0-hotel": run(0, 0.2, folds=HOTEL),  # … and the seed sweep's own
+        "experiment seed-1-hotel": run(1, 0.4, folds=HOTEL),
         "experiment alpha-1": run(0, 0.9, alpha=1.0),  # another setup: no seed group
     }
-    table = seed_table(runs).set_index("method")
+    table = seed_table(runs)
+    # hotel's seed 0 is seed-0-hotel's (All FDE 0.2), not the older alpha-0.5-hotel's (0.1)
+    hotel = table[table["folds"] == "hotel"].set_index("method")
+    assert hotel.loc["AMEND", "all"] == "0.50±0.00/0.30±0.14"
+    table = table[table["folds"] != "hotel"].set_index("method")
     assert table.index.tolist() == ["Traj++ EWTA", "AMEND", "AMEND − EWTA"]
     amend = table.loc["AMEND"]
     assert amend["seeds"] == "0+1+2" and amend["expert.alpha"] == "0.5"
