@@ -490,7 +490,7 @@ def sweep_groups(table: pd.DataFrame, key: str) -> list[pd.DataFrame]:
         return []
     sweep_name = f"{key.split('.')[-1]}-"  # make sweep: <last part of key>-<value>[-<fold>]
     named = table["experiment"].str.split().str[-1].str.startswith(sweep_name)
-    table = table.iloc[np.argsort(~named.to_numpy(), kind="stable")]
+    table = pd.concat([table[named], table[~named]])  # drop_duplicates keeps the first
     groups = [
         g.drop_duplicates(key).sort_values(key, key=lambda s: s.astype(float))
         for _, g in table.groupby(_fixed_keys(key))
@@ -525,7 +525,7 @@ def _seed_cells(pairs: np.ndarray, signed: bool = False) -> dict[str, str]:
 def seed_table(runs: dict[str, dict]) -> pd.DataFrame:
     """Mean ± std (over seeds, ddof 1) of each Table I cell, plain mean over folds, for
     every group of runs (this run and archived experiments: {source: summary}) that differ
-    in ``seed`` only; a seed run under several names counts once, under its first. Below
+    in ``seed`` only; a seed run under several names counts once (``sweep_groups``). Below
     the methods, ``AMEND − EWTA``: mean ± std over the seeds of each seed's difference."""
     table = pd.DataFrame.from_records(
         [{"experiment": source, **_setup_columns(summary)} for source, summary in runs.items()]

@@ -163,6 +163,9 @@ def test_a_method_missing_from_a_fold_has_no_fold_mean():
     }
 
 
+HOTEL = {"hotel": AMEND_FOLDS["eth"]}
+
+
 def _sweep_run(alpha: float, val_top5_fde: float, folds=AMEND_FOLDS, basis="latent") -> dict:
     summary = summarise(folds, "backward", {**SETUP, "expert.alpha": alpha, "cluster.basis": basis})
     val = {fold: {"amend": {"top5": {"ade": 0.1, "fde": val_top5_fde}}} for fold in folds}
@@ -170,14 +173,13 @@ def _sweep_run(alpha: float, val_top5_fde: float, folds=AMEND_FOLDS, basis="late
 
 
 def test_sweeps_group_runs_that_differ_in_alpha_only_and_mark_the_lowest_validation_score():
-    hotel = {"hotel": AMEND_FOLDS["eth"]}
     runs = {
         "alpha-1": _sweep_run(1.0, 0.7),
         "alpha-0": _sweep_run(0.0, 0.9),
         "alpha-0.5": _sweep_run(0.5, 0.4),
         "seed-0": _sweep_run(0.5, 0.4),  # the same setup under another name: counted once
         "basis-trajectory": _sweep_run(0.5, 0.1, basis="trajectory"),  # no sweep of its own
-        "alpha-0-hotel": _sweep_run(0.0, 0.2, folds=hotel),  # other folds: another sweep
+        "alpha-0-hotel": _sweep_run(0.0, 0.2, folds=HOTEL),  # other folds: another sweep
         "ewta-only": {"summary": summarise(PER_FOLD, "backward"), "val": {}},  # no AMEND
     }
     table = sweep_table(runs)
@@ -192,9 +194,6 @@ def test_sweeps_group_runs_that_differ_in_alpha_only_and_mark_the_lowest_validat
     text = sweeps_markdown(table)
     assert "| 0.500 ◀ |" in text and text.count("◀") == 2  # the legend and the one mark
     assert "No archived experiments vary it yet." in text  # the C section
-
-
-HOTEL = {"hotel": AMEND_FOLDS["eth"]}
 
 
 def test_seed_table_gives_mean_and_sample_std_over_runs_that_differ_in_seed_only():
