@@ -32,15 +32,17 @@ readme: setup
 	python -m amend.readme
 
 # `make experiment NAME=<name> SET="-S key=value ..." [TARGETS="evaluate@hotel"]` runs a DVC
-# experiment (of TARGETS and what they need only, then the report, if given), copies its
-# results to reports/experiments/<name>/ (Table II and the README read them there) and puts
-# the workspace back to the committed run. Needs a committed workspace.
+# experiment (of TARGETS and what they need only, then the report, if given), deletes the
+# per-fold results of another setup that TARGETS left in the workspace (amend/prune.py),
+# copies its results to reports/experiments/<name>/ (Table II and the README read them
+# there) and puts the workspace back to the committed run. Needs a committed workspace.
 RESULTS := metrics plots reports/table1.md reports/table1.csv reports/table1_legacy.md \
 	reports/table2.md reports/table3.md reports/fig2_radar.png reports/sweeps.md reports/sweeps.png \
 	reports/seeds.md reports/intervals.md reports/timings.md reports/expert_cluster
 experiment: setup
 	test -n "$(NAME)" || { echo "make experiment needs NAME=<name>"; exit 1; }
 	dvc exp run -n $(NAME) $(SET) $(TARGETS)
+	python -m amend.prune
 	$(if $(TARGETS),dvc repro -s report)
 	rm -rf reports/experiments/$(NAME) && mkdir -p reports/experiments/$(NAME)/folds \
 		reports/experiments/$(NAME)/val
@@ -70,11 +72,12 @@ seeds:
 		TARGETS="evaluate$(if $(FOLD),@$(FOLD))"
 
 # The legacy (leaking) protocol, and Table II's clustering on trajectory endpoints.
-# `make legacy FOLD=eth` runs one fold (experiment legacy-central-eth); the report's
-# reports/table1_legacy.md assembles the folds of every archived legacy experiment.
+# `make legacy FOLD=eth` runs one fold (experiment legacy-central-eth); `make legacy
+# FOLD=eth TARGETS=baseline@eth-trajectron NAME=legacy-central-eth-trajectron` one part of
+# it. The report's reports/table1_legacy.md assembles every archived legacy experiment.
 legacy:
-	$(MAKE) experiment NAME=legacy-central$(if $(FOLD),-$(FOLD)) \
-		SET="-S data.derivative=central $(if $(FOLD),-S 'folds=[$(FOLD)]')"
+	$(MAKE) experiment NAME=$(or $(NAME),legacy-central$(if $(FOLD),-$(FOLD))) \
+		SET="-S data.derivative=central $(if $(FOLD),-S 'folds=[$(FOLD)]')" TARGETS="$(TARGETS)"
 
 basis-trajectory:
 	$(MAKE) experiment NAME=basis-trajectory SET="-S cluster.basis=trajectory"

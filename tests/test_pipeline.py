@@ -354,6 +354,35 @@ def test_amend_stages_through_dvc(amend_run: dict) -> None:
 
 
 @pytest.mark.slow
+def test_prune_deletes_the_fold_results_of_another_setup(amend_run: dict, tmp_path: Path) -> None:
+    from amend.prune import prune
+
+    root = amend_run["root"]
+    params = yaml.safe_load((root / "params.yaml").read_text())
+
+    def workspace(name: str, changes: dict) -> Path:
+        """A copy of the run's lock and metrics, with params.yaml's sections updated."""
+        copy = tmp_path / name
+        shutil.copytree(root / "metrics", copy / "metrics")
+        shutil.copy2(root / "dvc.lock", copy / "dvc.lock")
+        edited = {**params, **{k: {**params[k], **v} for k, v in changes.items()}}
+        (copy / "params.yaml").write_text(yaml.safe_dump(edited))
+        return copy
+
+    assert prune(workspace("same", {})) == []
+    # FEND's classes change: fend-classes@hotel is stale, and fend@hotel downstream of it
+    fend = workspace("fend", {"fend": {"granularities": [2, 4]}})
+    assert prune(fend) == ["metrics/folds/hotel/fend.json", "metrics/folds/hotel/fend.npz"]
+    assert (fend / "metrics/folds/hotel/ewta.json").is_file()
+    assert not (fend / "metrics/folds/hotel/fend.json").exists()
+    # the legacy protocol: every hotel result is of the leak-free split, so none is kept
+    legacy = workspace("legacy", {"data": {"derivative": "central"}})
+    with pytest.raises(ValueError, match="every metrics file of fold 'hotel'"):
+        prune(legacy)
+    assert (legacy / "metrics/folds/hotel/ewta.json").is_file()  # nothing deleted
+
+
+@pytest.mark.slow
 def test_every_metrics_file_has_its_per_sample_errors_and_intervals(amend_run: dict) -> None:
     import json
 

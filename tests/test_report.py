@@ -75,12 +75,39 @@ def test_legacy_table_assembles_folds_of_leaking_experiments_the_last_by_name_wi
         "alpha-0": run("backward", {"hotel": {"n_test": 50, "ewta": _block(9.0)}}),
     }
     per_fold, sources = legacy_folds(runs)
-    assert sources == {"eth": "legacy-central-eth", "univ": "legacy-central"}
+    assert sources == {"eth": {"ewta": "legacy-central-eth"}, "univ": {"ewta": "legacy-central"}}
     assert per_fold["eth"] == eth_again["eth"] and per_fold["univ"] == PER_FOLD["univ"]
     text = legacy_table1_markdown(runs)
     assert "LEAKING" in text and "eth from `legacy-central-eth`" in text
     assert "| 5-fold mean | Traj++ EWTA | 2.00/10.00 |" in text  # Top 1 % FDE (12 + 8) / 2
     assert "No leaking experiment" in legacy_table1_markdown({"alpha-0": runs["alpha-0"]})
+
+
+def test_legacy_fold_merges_the_methods_of_its_parts():
+    def run(per_fold: dict) -> dict:
+        return {"summary": summarise(per_fold, "central"), "folds": per_fold}
+
+    runs = {  # the backbone on both folds; then eth's CVAE alone, eth's EWTA again with it
+        "legacy-central": run(PER_FOLD),
+        "legacy-central-eth-trajectron": run({"eth": {"n_test": 100, "trajectron": _block(5.0)}}),
+        "legacy-central-eth": run({"eth": {"n_test": 100, "ewta": _block(3.0)}}),
+    }
+    per_fold, sources = legacy_folds(runs)
+    assert per_fold["eth"] == {"n_test": 100, "ewta": _block(3.0), "trajectron": _block(5.0)}
+    assert sources["eth"] == {
+        "ewta": "legacy-central-eth",
+        "trajectron": "legacy-central-eth-trajectron",
+    }
+    text = legacy_table1_markdown(runs)
+    assert (
+        "eth: ewta from `legacy-central-eth`, trajectron from `legacy-central-eth-trajectron`"
+        in text
+    )
+    assert "univ from `legacy-central`" in text
+    assert "| 5-fold mean | Traj++ (CVAE) |" not in text  # univ has no CVAE
+    runs["legacy-central-eth-x"] = run({"eth": {"n_test": 99, "fend": _block(1.0)}})
+    with pytest.raises(ValueError, match="legacy-central-eth-x: eth has 99 test samples"):
+        legacy_folds(runs)
 
 
 def test_flat_metrics_names():
