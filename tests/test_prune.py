@@ -30,31 +30,35 @@ def _lock(split_md5: str, model_md5: str) -> dict:
     }
 
 
-PARAMS = {"seed": 0, "data": {"derivative": "central"}, "backbone": {"k": 20}}
+PARAMS = {
+    "seed": 0,
+    "data": {"derivative": "central"},
+    "backbone": {"k": 20},
+    "baselines": {"train": {"trajectron": {}}},
+}
 
 
 def test_a_lock_of_the_params_setup_has_no_stale_stage():
-    params = {**PARAMS, "baselines": {"train": {"trajectron": {}}}}
-    assert stale_stages(_lock("s0", "m0"), params) == set()
+    assert stale_stages(_lock("s0", "m0"), PARAMS) == set()
 
 
 def test_a_stage_upstream_run_again_makes_it_and_its_downstream_stale():
-    params = {**PARAMS, "baselines": {"train": {"trajectron": {}}}}
     # the split ran again (another md5): pretrain and baseline read the old one; evaluate
     # reads pretrain's recorded model, yet pretrain is stale, so evaluate is too
-    stale = stale_stages(_lock("s1", "m0"), params)
+    stale = stale_stages(_lock("s1", "m0"), PARAMS)
     assert stale == {"pretrain@eth", "evaluate@eth", "baseline@eth-trajectron"}
 
 
 def test_other_or_missing_params_make_a_stage_stale():
-    params = {**PARAMS, "seed": 1, "baselines": {"train": {"trajectron": {}}}}
+    params = {**PARAMS, "seed": 1}
     assert stale_stages(_lock("s0", "m0"), params) == {
         "pretrain@eth",
         "evaluate@eth",
         "baseline@eth-trajectron",
     }
-    assert stale_stages(_lock("s0", "m0"), PARAMS) == {"baseline@eth-trajectron"}  # no key
-    nested = {**PARAMS, "backbone": {"k": 6}, "baselines": {"train": {"trajectron": {}}}}
+    no_key = {k: v for k, v in PARAMS.items() if k != "baselines"}
+    assert stale_stages(_lock("s0", "m0"), no_key) == {"baseline@eth-trajectron"}
+    nested = {**PARAMS, "backbone": {"k": 6}}
     assert stale_stages(_lock("s0", "m0"), nested) == {"pretrain@eth", "evaluate@eth"}
 
 
