@@ -1,4 +1,5 @@
-"""Delete the per-fold results in a workspace that belong to a setup other than its params.
+"""Delete the per-fold results and learning curves in a workspace that belong to a setup
+other than its params.
 
     python -m amend.prune [--root .]
 
@@ -7,18 +8,21 @@ experiment of some targets only (``TARGETS=...``) leaves the committed run's out
 every other stage in the workspace. An output is of another setup (another protocol,
 another seed) when its stage's dvc.lock entry records parameters other than params.yaml's,
 or inputs other than the outputs that the stages upstream now record, or such a stage is
-upstream of it. The report and the archive must not mix those in. The code is not
-compared: an experiment runs the committed code.
+upstream of it. The report and the archive must not mix those in, nor time in timings.md
+a stage the experiment did not run. The code is not compared: an experiment runs the
+committed code.
 """
 
 from __future__ import annotations
 
 import argparse
+import shutil
 from pathlib import Path
 
 import yaml
 
-PRUNED = ("metrics/folds/", "metrics/val/")  # the per-fold results the report and archive read
+# the per-fold results and the learning curves (files or folders) the report and archive read
+PRUNED = ("metrics/folds/", "metrics/val/", "plots/")
 _MISSING = object()
 
 
@@ -69,7 +73,7 @@ def prune(root: Path) -> list[str]:
         out["path"]: name
         for name, entry in lock["stages"].items()
         for out in entry.get("outs", [])
-        if out["path"].startswith(PRUNED) and (root / out["path"]).is_file()
+        if out["path"].startswith(PRUNED) and (root / out["path"]).exists()
     }
     doomed = sorted(path for path, name in present.items() if name in stale)
     for fold in params["folds"]:
@@ -81,7 +85,10 @@ def prune(root: Path) -> list[str]:
                 "give the fold's stages as targets, or leave the fold out of `folds`"
             )
     for path in doomed:
-        (root / path).unlink()
+        if (root / path).is_dir():
+            shutil.rmtree(root / path)
+        else:
+            (root / path).unlink()
     return doomed
 
 

@@ -361,9 +361,10 @@ def test_prune_deletes_the_fold_results_of_another_setup(amend_run: dict, tmp_pa
     params = yaml.safe_load((root / "params.yaml").read_text())
 
     def workspace(name: str, changes: dict) -> Path:
-        """A copy of the run's lock and metrics, with params.yaml's sections updated."""
+        """A copy of the run's lock, metrics and plots, with params.yaml's sections updated."""
         copy = tmp_path / name
         shutil.copytree(root / "metrics", copy / "metrics")
+        shutil.copytree(root / "plots", copy / "plots")
         shutil.copy2(root / "dvc.lock", copy / "dvc.lock")
         edited = {**params, **{k: {**params[k], **v} for k, v in changes.items()}}
         (copy / "params.yaml").write_text(yaml.safe_dump(edited))
@@ -372,9 +373,21 @@ def test_prune_deletes_the_fold_results_of_another_setup(amend_run: dict, tmp_pa
     assert prune(workspace("same", {})) == []
     # FEND's classes change: fend-classes@hotel is stale, and fend@hotel downstream of it
     fend = workspace("fend", {"fend": {"granularities": [2, 4]}})
-    assert prune(fend) == ["metrics/folds/hotel/fend.json", "metrics/folds/hotel/fend.npz"]
+    assert prune(fend) == [
+        "metrics/folds/hotel/fend.json",
+        "metrics/folds/hotel/fend.npz",
+        "plots/fend/hotel/fend.csv",
+    ]
     assert (fend / "metrics/folds/hotel/ewta.json").is_file()
+    assert (fend / "plots/fend/hotel/autoencoder.csv").is_file()
     assert not (fend / "metrics/folds/hotel/fend.json").exists()
+    # the experts' α changes: their learning-curve folder goes with AMEND's results
+    alpha = workspace("alpha", {"expert": {"alpha": 0.25}})
+    deleted = prune(alpha)
+    assert {"metrics/folds/hotel/amend.json", "plots/experts/hotel"} <= set(deleted)
+    assert "metrics/folds/hotel/ewta.json" not in deleted
+    assert not (alpha / "plots/experts/hotel").exists()
+    assert (alpha / "plots/pretrain/hotel.csv").is_file()
     # the legacy protocol: every hotel result is of the leak-free split, so none is kept
     legacy = workspace("legacy", {"data": {"derivative": "central"}})
     with pytest.raises(ValueError, match="every metrics file of fold 'hotel'"):
