@@ -404,7 +404,11 @@ stages:
           cache: false
       - reports/table3.md:
           cache: false
+      - reports/table3_legacy.md:
+          cache: false
       - reports/fig2_radar.png:
+          cache: false
+      - reports/fig2_radar_legacy.png:
           cache: false
       - reports/sweeps.md:
           cache: false

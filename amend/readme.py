@@ -4,8 +4,8 @@
 
 The section between ``START`` and ``END`` is replaced by the report stage's pages of
 this workspace's run (Tables I–III, Fig. 2, the sweeps, the seeds, the bootstrap
-intervals, the training times) and Table I of the legacy (leaking) protocol, assembled
-from the archived experiments.
+intervals, the training times) and Tables I, III and Fig. 2 of the legacy (leaking)
+protocol, assembled from the archived experiments.
 """
 
 from __future__ import annotations
@@ -33,8 +33,10 @@ def _demoted(markdown: str, title: str | None = None) -> str:
 
 
 def results_section(reports: Path) -> str:
-    """The generated markdown: this run's pages, Fig. 2, sweeps, then the legacy Table I."""
-    pages = (*PAGES, "sweeps.md", "seeds.md", "intervals.md", "timings.md", "table1_legacy.md")
+    """The generated markdown: this run's pages, Fig. 2, sweeps, then the legacy protocol's
+    Tables I and III and Fig. 2."""
+    legacy = ("table1_legacy.md", "table3_legacy.md")
+    pages = (*PAGES, "sweeps.md", "seeds.md", "intervals.md", "timings.md", *legacy)
     missing = [p for p in pages if not (reports / p).is_file()]
     if missing:
         raise FileNotFoundError(f"{reports}: no {', '.join(missing)}; run `dvc repro report`")
@@ -49,7 +51,11 @@ def results_section(reports: Path) -> str:
     parts.append(_demoted((reports / "seeds.md").read_text()))
     parts.append(_demoted((reports / "intervals.md").read_text()))
     parts.append(_demoted((reports / "timings.md").read_text()))
-    parts.append(_demoted((reports / "table1_legacy.md").read_text()))
+    parts += [_demoted((reports / page).read_text()) for page in legacy]
+    parts.append(
+        "### Fig. 2 (LEGACY protocol, LEAKING): per-expert minFDE on each cluster split\n\n"
+        "![Fig. 2, legacy protocol](reports/fig2_radar_legacy.png)\n"
+    )
     return "\n".join(parts)
 
 

@@ -2,7 +2,9 @@
 
 from pathlib import Path
 
+import matplotlib.pyplot as plt
 import mlflow
+from matplotlib.figure import Figure
 
 from amend.config import flatten
 from amend.figures import expert_radar, save_figure, sweep_figure
@@ -16,7 +18,9 @@ from amend.report import (
     interval_scopes,
     interval_table,
     intervals_markdown,
+    legacy_fig2_source,
     legacy_table1_markdown,
+    legacy_table3_markdown,
     merge_errors,
     merge_fold,
     seed_table,
@@ -58,6 +62,20 @@ def learning_curves(plots: Path, folds: list[str]) -> dict[tuple[str, str], list
 def fold_metrics(folds: Path, fold: str) -> dict:
     """A fold's metrics files under ``folds`` (``metrics/folds`` or an archive's) as one."""
     return merge_fold({str(f): read_json(f) for f in (folds / fold).glob("*.json")})
+
+
+def legacy_fig2(experiments: Path, archived: dict[str, dict]) -> Figure:
+    """Fig. 2 of the legacy protocol, from the expert-cluster matrix of the leaking
+    experiment that supplies AMEND of ``FIG2_FOLD`` (``legacy_fig2_source``)."""
+    found = legacy_fig2_source(archived, FIG2_FOLD)
+    if found is None:
+        figure = plt.figure(figsize=(5, 1))
+        figure.text(0.5, 0.5, "No leaking experiment with AMEND archived yet", ha="center")
+        return figure
+    fold, name = found
+    matrix = fde_matrix(read_csv(experiments / name / "expert_cluster" / f"{fold}.csv"))
+    title = f"LEGACY protocol (LEAKING): per-expert minFDE (m),\n{fold} test set, experiment {name}"
+    return expert_radar(matrix, title)
 
 
 def archived_run(summary_path: Path) -> dict:
@@ -102,6 +120,7 @@ if __name__ == "__main__":
             "table1_legacy.md": legacy_table1_markdown(archived),
             "table2.md": table2_markdown(table2(runs), summary),
             "table3.md": table3_markdown(table3(per_fold, summary), summary),
+            "table3_legacy.md": legacy_table3_markdown(archived),
             "sweeps.md": sweeps_markdown(sweeps),
             "seeds.md": seeds_markdown(seed_table(runs)),
             "intervals.md": intervals_markdown(intervals, summary),
@@ -113,11 +132,13 @@ if __name__ == "__main__":
         matrix = fde_matrix(read_csv(args.matrices / f"{fig2_fold}.csv"))
         title = f"Per-expert minFDE (m) on each cluster split, {fig2_fold} test set"
         save_figure(expert_radar(matrix, title), args.reports / "fig2_radar.png")
+        save_figure(legacy_fig2(args.experiments, archived), args.reports / "fig2_radar_legacy.png")
         panels = {key: sweep_groups(sweeps, key) for key in SWEPT}
         columns = tuple(f"{row}_fde" for row in SWEEP_ROWS)
         save_figure(sweep_figure(panels, columns), args.reports / "sweeps.png")
         metrics = flat_metrics({k: summary[k] for k in ("mean", "weighted")})
         mlflow.log_metrics(metrics)
-        for name in (*pages, "table1.csv", "fig2_radar.png", "sweeps.png"):
+        figures = ("fig2_radar.png", "fig2_radar_legacy.png", "sweeps.png")
+        for name in (*pages, "table1.csv", *figures):
             mlflow.log_artifact(str(args.reports / name), "reports")
     log_to_parent(context, flatten(params), metrics)

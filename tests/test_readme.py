@@ -19,6 +19,7 @@ def _reports(root: Path) -> Path:
     (reports / "intervals.md").write_text("# Intervals\n\n## fde\n\n0.5 [0.4, 0.6]\n")
     (reports / "timings.md").write_text("# Times\n\n| stage | hotel |\n")
     (reports / "table1_legacy.md").write_text("# Table I (LEGACY)\n\nlegacy rows\n")
+    (reports / "table3_legacy.md").write_text("# Table III (LEGACY)\n\nrouting rows\n")
     return reports
 
 
@@ -32,6 +33,8 @@ def test_section_holds_every_page_demoted(tmp_path):
     assert "### Intervals\n\n#### fde\n\n0.5 [0.4, 0.6]" in section
     assert "### Times\n\n| stage | hotel |" in section
     assert "### Table I (LEGACY)\n\nlegacy rows" in section
+    assert "### Table III (LEGACY)\n\nrouting rows" in section
+    assert "reports/fig2_radar_legacy.png" in section
 
 
 def test_update_replaces_only_the_section_and_is_idempotent(tmp_path):

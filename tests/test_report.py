@@ -5,8 +5,10 @@ from amend.report import (
     flat_metrics,
     interval_scopes,
     interval_table,
+    legacy_fig2_source,
     legacy_folds,
     legacy_table1_markdown,
+    legacy_table3_markdown,
     merge_errors,
     merge_fold,
     seed_table,
@@ -178,6 +180,30 @@ def test_table3_routing_accuracy_per_fold_and_mean():
     assert table[table.scope == "5-fold mean"].iloc[0]["cluster"] == "0.25/0.50"
     assert table[table.scope == "paper (average)"].iloc[0]["random"] == "0.33/0.33"
     assert "Table III" in table3_markdown(table, summary)
+
+
+def test_legacy_table3_and_fig2_come_from_the_leaking_experiments_with_amend():
+    def run(derivative: str, per_fold: dict) -> dict:
+        return {"summary": summarise(per_fold, derivative), "folds": per_fold}
+
+    runs = {  # EWTA on both folds, then AMEND on univ only; a leak-free AMEND on eth
+        "legacy-central": run("central", PER_FOLD),
+        "legacy-central-univ": run("central", {"univ": AMEND_FOLDS["univ"]}),
+        "alpha-0": run("backward", {"eth": AMEND_FOLDS["eth"]}),
+    }
+    text = legacy_table3_markdown(runs)
+    assert "Table III: routing accuracy" in text and "LEAKING" in text
+    assert "univ from `legacy-central-univ`" in text and "eth from" not in text
+    assert "| univ | 0.50/0.25 | 0.25/0.50 |" in text
+    assert "5-fold mean" not in text  # eth has no legacy AMEND
+    assert legacy_fig2_source(runs, "hotel") == ("univ", "legacy-central-univ")
+    runs["legacy-central-eth"] = run("central", {"eth": AMEND_FOLDS["eth"]})
+    assert legacy_fig2_source(runs, "univ") == ("univ", "legacy-central-univ")  # preferred
+    assert legacy_fig2_source(runs, "hotel") == ("eth", "legacy-central-eth")  # FOLDS order
+    assert "| 5-fold mean | 0.50/0.25 |" in legacy_table3_markdown(runs)
+    leak_free = {"alpha-0": runs["alpha-0"]}
+    assert "No leaking experiment with AMEND" in legacy_table3_markdown(leak_free)
+    assert legacy_fig2_source(leak_free, "hotel") is None
 
 
 def test_a_method_missing_from_a_fold_has_no_fold_mean():
