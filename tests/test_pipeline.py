@@ -351,6 +351,9 @@ def test_amend_stages_through_dvc(amend_run: dict) -> None:
     assert "this run" in (root / "reports/table2.md").read_text()
     assert "paper" in (root / "reports/table3.md").read_text()
     assert (root / "reports/fig2_radar.png").stat().st_size > 0
+    # the legacy protocol's pages, from the copied archives (or saying there are none)
+    assert "LEAKING" in (root / "reports/table3_legacy.md").read_text()
+    assert (root / "reports/fig2_radar_legacy.png").stat().st_size > 0
 
 
 @pytest.mark.slow
