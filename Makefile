@@ -40,7 +40,8 @@ readme: setup
 RESULTS := metrics plots reports/table1.md reports/table1.csv reports/table1_legacy.md \
 	reports/table2.md reports/table3.md reports/table3_legacy.md reports/fig2_radar.png \
 	reports/fig2_radar_legacy.png reports/sweeps.md reports/sweeps.png \
-	reports/seeds.md reports/intervals.md reports/timings.md reports/expert_cluster
+	reports/seeds.md reports/intervals.md reports/intervals_legacy.md reports/timings.md \
+	reports/expert_cluster
 experiment: setup
 	test -n "$(NAME)" || { echo "make experiment needs NAME=<name>"; exit 1; }
 	dvc exp run -n $(NAME) $(SET) $(TARGETS)

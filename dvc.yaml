@@ -418,5 +418,7 @@ stages:
           cache: false
       - reports/intervals.md:
           cache: false
+      - reports/intervals_legacy.md:
+          cache: false
       - reports/timings.md:
           cache: false

@@ -4,8 +4,8 @@
 
 The section between ``START`` and ``END`` is replaced by the report stage's pages of
 this workspace's run (Tables I–III, Fig. 2, the sweeps, the seeds, the bootstrap
-intervals, the training times) and Tables I, III and Fig. 2 of the legacy (leaking)
-protocol, assembled from the archived experiments.
+intervals, the training times) and Tables I, III, the intervals and Fig. 2 of the legacy
+(leaking) protocol, assembled from the archived experiments.
 """
 
 from __future__ import annotations
@@ -34,8 +34,8 @@ def _demoted(markdown: str, title: str | None = None) -> str:
 
 def results_section(reports: Path) -> str:
     """The generated markdown: this run's pages, Fig. 2, sweeps, then the legacy protocol's
-    Tables I and III and Fig. 2."""
-    legacy = ("table1_legacy.md", "table3_legacy.md")
+    Tables I and III, intervals and Fig. 2."""
+    legacy = ("table1_legacy.md", "table3_legacy.md", "intervals_legacy.md")
     pages = (*PAGES, "sweeps.md", "seeds.md", "intervals.md", "timings.md", *legacy)
     missing = [p for p in pages if not (reports / p).is_file()]
     if missing:

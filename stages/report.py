@@ -16,9 +16,10 @@ from amend.report import (
     fde_matrix,
     flat_metrics,
     interval_scopes,
-    interval_table,
+    interval_tables,
     intervals_markdown,
     legacy_fig2_source,
+    legacy_intervals_markdown,
     legacy_table1_markdown,
     legacy_table3_markdown,
     merge_errors,
@@ -78,6 +79,21 @@ def legacy_fig2(experiments: Path, archived: dict[str, dict]) -> Figure:
     return expert_radar(matrix, title)
 
 
+def leaking_error_files(experiments: Path, archived: dict[str, dict]) -> dict[str, dict]:
+    """{leaking experiment: {fold: {path: per-sample errors}}} of the archived experiments."""
+    return {
+        name: {
+            fold: {
+                str(f): load_errors(f)
+                for f in sorted((experiments / name / "folds" / fold).glob("*.npz"))
+            }
+            for fold in run["folds"]
+        }
+        for name, run in archived.items()
+        if run["summary"]["protocol"]["leaking"]
+    }
+
+
 def archived_run(summary_path: Path) -> dict:
     """An archived experiment: its summary, and the validation and per-fold test metrics
     of the folds it ran (not of any other fold's files beside them)."""
@@ -95,7 +111,7 @@ if __name__ == "__main__":
     per_fold = {fold: fold_metrics(args.folds, fold) for fold in params.folds}
     errors = {}  # per-sample errors, of the folds that have them
     for fold in params.folds:
-        files = {str(f): load_errors(f) for f in (args.folds / fold).glob("*.npz")}
+        files = {str(f): load_errors(f) for f in sorted((args.folds / fold).glob("*.npz"))}
         if files:
             errors[fold] = merge_errors(files)
     setup = {"seed": params.seed, **flatten(params, "cluster", "expert", "route")}
@@ -112,8 +128,9 @@ if __name__ == "__main__":
         write_json(args.summary, summary)
         first = table1(per_fold, summary)
         curves = learning_curves(args.plots, params.folds)
-        scopes = interval_scopes(errors, params.seed)  # one bootstrap for both metrics
-        intervals = {f"min{m.upper()}20 (m)": interval_table(scopes, m) for m in ("fde", "ade")}
+        intervals = interval_tables(interval_scopes(errors, params.seed))
+        legacy_files = leaking_error_files(args.experiments, archived)
+        legacy_intervals = legacy_intervals_markdown(archived, legacy_files, params.seed)
         write_csv(args.reports / "table1.csv", first)
         pages = {
             "table1.md": table1_markdown(first, summary),
@@ -124,6 +141,7 @@ if __name__ == "__main__":
             "sweeps.md": sweeps_markdown(sweeps),
             "seeds.md": seeds_markdown(seed_table(runs)),
             "intervals.md": intervals_markdown(intervals, summary),
+            "intervals_legacy.md": legacy_intervals,
             "timings.md": timings_markdown(training_minutes(curves)),
         }
         for name, text in pages.items():

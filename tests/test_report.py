@@ -5,8 +5,10 @@ from amend.report import (
     flat_metrics,
     interval_scopes,
     interval_table,
+    legacy_errors,
     legacy_fig2_source,
     legacy_folds,
+    legacy_intervals_markdown,
     legacy_table1_markdown,
     legacy_table3_markdown,
     merge_errors,
@@ -331,6 +333,52 @@ def test_merge_errors_rejects_files_of_other_test_samples():
     other = difficulty + 1, errors
     with pytest.raises(ValueError, match=r"^fend.npz: other test samples"):
         merge_errors({"ewta.npz": (difficulty, errors), "fend.npz": other})
+
+
+def test_legacy_errors_take_each_method_from_the_last_leaking_experiment_by_name():
+    difficulty = torch.arange(20.0)
+    first, again, cvae = _errors(20, 0, 1.0), _errors(20, 1, 1.0), _errors(20, 2, 3.0)
+    files = {  # "legacy-central-eth/..." sorts before "legacy-central/..." as a path
+        "legacy-central-eth": {"eth": {"e/eth/ewta.npz": (difficulty, {"ewta": again})}},
+        "legacy-central": {"eth": {"c/eth/ewta.npz": (difficulty, {"ewta": first})}},
+        "legacy-central-eth-trajectron": {
+            "eth": {"t/eth/trajectron.npz": (difficulty, {"trajectron": cvae})}
+        },
+    }
+    errors, sources = legacy_errors(files)
+    assert torch.equal(errors["eth"][0], difficulty)
+    assert errors["eth"][1]["ewta"] is again and errors["eth"][1]["trajectron"] is cvae
+    assert sources == {
+        "eth": {"ewta": "legacy-central-eth", "trajectron": "legacy-central-eth-trajectron"}
+    }
+    files["legacy-central-x"] = {"eth": {"x/eth/fend.npz": (difficulty + 1, {"fend": cvae})}}
+    with pytest.raises(ValueError, match="^x/eth/fend.npz: other test samples"):
+        legacy_errors(files)
+
+
+def test_legacy_intervals_show_a_mean_of_folds_only_with_every_fold():
+    from amend.config import FOLDS
+
+    def run(per_fold: dict) -> dict:
+        return {"summary": summarise(per_fold, "central"), "folds": per_fold}
+
+    metrics = {fold: {"n_test": 200, "ewta": _block(1.0)} for fold in FOLDS}
+    files = {
+        "legacy-central": {
+            fold: {f"{fold}/ewta.npz": (torch.rand(200), {"ewta": _errors(200, i, 1.0)})}
+            for i, fold in enumerate(FOLDS)
+        }
+    }
+    runs = {"legacy-central": run(metrics)}
+    text = legacy_intervals_markdown(runs, files, seed=0)
+    assert "LEAKING" in text and "eth from `legacy-central`" in text
+    assert "| mean of folds | Traj++ EWTA |" in text
+    del files["legacy-central"]["zara2"]
+    text = legacy_intervals_markdown(runs, files, seed=0)
+    assert "| zara1 | Traj++ EWTA |" in text and "mean of folds" not in text
+    assert "No leaking experiment with per-sample errors" in legacy_intervals_markdown(
+        runs, {}, seed=0
+    )
 
 
 def test_training_minutes_take_the_longest_expert_and_sum_the_amend_part():
