@@ -233,14 +233,19 @@ def legacy_folds(runs: dict[str, dict]) -> tuple[dict[str, dict], dict[str, dict
     return {fold: per_fold[fold] for fold in folds}, {fold: sources[fold] for fold in folds}
 
 
+def _no_legacy_page(page: str, missing: str) -> str:
+    """A legacy protocol's page while no leaking ``missing`` is archived."""
+    return (
+        f"# {page} (LEGACY protocol, LEAKING)\n\n"
+        f"No leaking {missing} archived yet: `make legacy [FOLD=<fold>]`.\n"
+    )
+
+
 def legacy_table1_markdown(runs: dict[str, dict]) -> str:
     """reports/table1_legacy.md: Table I of the legacy protocol (``legacy_folds``)."""
     per_fold, sources = legacy_folds(runs)
     if not per_fold:
-        return (
-            "# Table I (LEGACY protocol, LEAKING)\n\n"
-            "No leaking experiment archived yet: `make legacy [FOLD=<fold>]`.\n"
-        )
+        return _no_legacy_page("Table I", "experiment")
     summary = summarise(per_fold, "central")
     return table1_markdown(table1(per_fold, summary), summary, sources)
 
@@ -251,10 +256,7 @@ def legacy_table3_markdown(runs: dict[str, dict]) -> str:
     per_fold, sources = legacy_folds(runs)
     amend = {fold: {"amend": found["amend"]} for fold, found in sources.items() if "amend" in found}
     if not amend:
-        return (
-            "# Table III (LEGACY protocol, LEAKING)\n\n"
-            "No leaking experiment with AMEND archived yet: `make legacy [FOLD=<fold>]`.\n"
-        )
+        return _no_legacy_page("Table III", "experiment with AMEND")
     summary = summarise(per_fold, "central")
     return table3_markdown(table3(per_fold, summary), summary, amend)
 
@@ -486,11 +488,7 @@ def legacy_intervals_markdown(runs: dict[str, dict], files: dict[str, dict], see
     mean over some folds is not the 5-fold mean."""
     errors, sources = legacy_errors(files)
     if not errors:
-        return (
-            "# Bootstrap 95 % intervals (LEGACY protocol, LEAKING)\n\n"
-            "No leaking experiment with per-sample errors archived yet: "
-            "`make legacy [FOLD=<fold>]`.\n"
-        )
+        return _no_legacy_page("Bootstrap 95 % intervals", "experiment with per-sample errors")
     scopes = interval_scopes(errors, seed)
     if set(errors) != set(FOLDS):
         scopes.pop("mean of folds", None)
