@@ -79,16 +79,15 @@ def legacy_fig2(experiments: Path, archived: dict[str, dict]) -> Figure:
     return expert_radar(matrix, title)
 
 
+def error_files(folder: Path) -> dict[str, tuple]:
+    """{path: per-sample errors} of a fold's ``*.npz`` under ``folder``, in path order."""
+    return {str(f): load_errors(f) for f in sorted(folder.glob("*.npz"))}
+
+
 def leaking_error_files(experiments: Path, archived: dict[str, dict]) -> dict[str, dict]:
     """{leaking experiment: {fold: {path: per-sample errors}}} of the archived experiments."""
     return {
-        name: {
-            fold: {
-                str(f): load_errors(f)
-                for f in sorted((experiments / name / "folds" / fold).glob("*.npz"))
-            }
-            for fold in run["folds"]
-        }
+        name: {fold: error_files(experiments / name / "folds" / fold) for fold in run["folds"]}
         for name, run in archived.items()
         if run["summary"]["protocol"]["leaking"]
     }
@@ -111,7 +110,7 @@ if __name__ == "__main__":
     per_fold = {fold: fold_metrics(args.folds, fold) for fold in params.folds}
     errors = {}  # per-sample errors, of the folds that have them
     for fold in params.folds:
-        files = {str(f): load_errors(f) for f in sorted((args.folds / fold).glob("*.npz"))}
+        files = error_files(args.folds / fold)
         if files:
             errors[fold] = merge_errors(files)
     setup = {"seed": params.seed, **flatten(params, "cluster", "expert", "route")}
