@@ -454,7 +454,8 @@ def intervals_markdown(
         "intervals. Cells: the test-set figure [2.5 %, 97.5 %]. `A − EWTA` rows are paired "
         "(the same resamples for both methods): an interval that excludes 0 is a "
         "difference the test samples resolve. These intervals cover the test sample only, "
-        "not training noise: `reports/seeds.md` has the spread over seeds.\n"
+        "not training noise: `reports/seeds.md` has the spread over seeds (of the leak-free "
+        "protocol).\n"
     )
     sections = [
         f"\n## {metric}\n\n{markdown(table) if len(table) else 'No fold has per-sample errors.'}\n"
