@@ -49,6 +49,7 @@ experiment: setup
 	$(if $(TARGETS),dvc repro -s report)
 	rm -rf reports/experiments/$(NAME) && mkdir -p reports/experiments/$(NAME)/folds \
 		reports/experiments/$(NAME)/val
+	git rev-parse HEAD > reports/experiments/$(NAME)/commit
 	cp -r metrics/summary.json $(filter reports/%,$(RESULTS)) dvc.lock reports/experiments/$(NAME)/
 	for fold in $$(python -c 'import json; print(*json.load(open("metrics/summary.json"))["n_test"])'); do \
 		cp -r metrics/folds/$$fold reports/experiments/$(NAME)/folds/ || exit 1; \
