@@ -8,15 +8,24 @@ rounded up). A budget in steps rather than epochs gives every fold the same numb
 updates and the same final learning rate under the per-step decay, whatever its size.
 The checkpoint with the best validation score is kept (``Validate``: minADE + minFDE for
 trajectory models, the error rate for the router); the test split is never looked at.
+
+An interrupted training resumes: with a ``checkpoints`` directory, the whole training
+state (weights, optimiser, schedule, random streams, history) is saved there after every
+epoch, under a fingerprint of everything the training starts from, and a later call with
+the same start continues after the last saved epoch, with the same result as a run that
+was never interrupted. The file is removed when the training ends.
 """
 
 from __future__ import annotations
 
 import copy
+import hashlib
+import logging
 import math
 import time
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
 
 import torch
 from torch import nn
@@ -24,7 +33,10 @@ from tqdm import tqdm
 
 from amend.config import TrainConfig
 from amend.data.batches import Batch, augment, batches
+from amend.io import atomic_path, load_checkpoint
 from amend.metrics import min_ade_fde
+
+log = logging.getLogger(__name__)
 
 Validate = Callable[[nn.Module], dict[str, float]]
 """Validation metrics of a model; ``fit`` keeps the epoch with the lowest ``val_score``."""
@@ -150,6 +162,45 @@ def _train_epoch(
     return total / max(count, 1)
 
 
+@dataclass
+class _Progress:
+    """The loop's state after ``epoch`` epochs: EWTA's n and the best epoch so far."""
+
+    n: int
+    best_state: dict[str, torch.Tensor]
+    epoch: int = 0
+    best_score: float = float("inf")
+    best_epoch: int = 0
+    stale: int = 0
+    history: list[Epoch] = field(default_factory=list)
+
+    def record(self, epoch: Epoch, model: nn.Module, cfg: TrainConfig, plateau: bool) -> bool:
+        """Add the epoch; keep its weights if best; EWTA's plateau rule (if ``plateau``)
+        updates n. True when the stopping rule ends the training."""
+        self.epoch = epoch.epoch
+        self.history.append(epoch)
+        if epoch.val["val_score"] < self.best_score:
+            self.best_score, self.best_epoch, self.stale = epoch.val["val_score"], epoch.epoch, 0
+            self.best_state = copy.deepcopy(model.state_dict())
+            return False
+        self.stale += 1
+        if self.n > 1 and self.stale >= cfg.ewta_patience and plateau:
+            self.n, self.stale = next_n(self.n), 0
+            return False
+        return self.n == 1 and self.stale >= cfg.stop_patience
+
+
+def _fingerprint(model: nn.Module, train: Batch, weights: torch.Tensor | None, **settings) -> str:
+    """sha256 of the initial weights, the training split, the loss weights and ``settings``."""
+    digest = hashlib.sha256(repr(sorted(settings.items())).encode())
+    tensors = [*model.state_dict().values(), *vars(train).values()]
+    if weights is not None:
+        tensors.append(weights)
+    for tensor in tensors:
+        digest.update(tensor.contiguous().numpy().tobytes())
+    return digest.hexdigest()[:16]
+
+
 def fit(
     model: nn.Module,
     train: Batch,
@@ -163,6 +214,7 @@ def fit(
     n_schedule: Callable[[int], int] | None = None,
     epoch_start: Callable[[int], None] | None = None,
     on_epoch: Callable[[Epoch], None] | None = None,
+    checkpoints: Path | None = None,
 ) -> FitResult:
     """Train ``model`` with EWTA from n = ``n_start``; return the best validation weights.
 
@@ -170,40 +222,80 @@ def fit(
     n_start = 1 then only leaves the stopping rule). weights: optional (N_train,)
     per-sample loss weights; a weight-0 sample has no effect. n_schedule: n as a function
     of the epoch (from 1), replacing the plateau rule (FEND). epoch_start: called with the
-    epoch before it trains.
+    epoch before it trains. checkpoints: the directory of resumable training states (see
+    the module's docstring); a resumed training first passes its saved epochs to
+    ``on_epoch``. The validation split is not in the fingerprint: it must come with its
+    training split, and ``epoch_start``'s state is the caller's, so the two exclude
+    each other.
     """
+    if checkpoints is not None and epoch_start is not None:
+        raise ValueError("fit: checkpoints cannot resume the caller's epoch_start state")
+    per_epoch = len(train) // cfg.batch_size
+    if per_epoch == 0:
+        raise ValueError(f"{len(train)} training samples make no batch of {cfg.batch_size}")
     torch.manual_seed(seed)  # dropout
     generator = torch.Generator().manual_seed(seed)  # order and augmentation
     optimizer = torch.optim.Adam(model.parameters(), lr=cfg.lr)
     scheduler = torch.optim.lr_scheduler.ExponentialLR(optimizer, gamma=cfg.lr_decay)
-    n, best_score, best_epoch, stale = n_start, float("inf"), 0, 0
-    best_state, history = copy.deepcopy(model.state_dict()), []
-    per_epoch = len(train) // cfg.batch_size
-    if per_epoch == 0:
-        raise ValueError(f"{len(train)} training samples make no batch of {cfg.batch_size}")
-    for epoch in range(1, math.ceil(cfg.max_steps / per_epoch) + 1):
+    progress = _Progress(n_start, copy.deepcopy(model.state_dict()))
+    path = None
+    if checkpoints is not None:
+        settings = {"cfg": cfg.model_dump(), "seed": seed, "n_start": n_start}
+        settings |= {"augment_deg": augment_deg, "n_schedule": n_schedule is not None}
+        path = checkpoints / f"{_fingerprint(model, train, weights, **settings)}.pt"
+    if path is not None and path.exists():
+        state = load_checkpoint(path)
+        model.load_state_dict(state["model"])
+        optimizer.load_state_dict(state["optimizer"])
+        scheduler.load_state_dict(state["scheduler"])
+        generator.set_state(state["generator"])
+        torch.set_rng_state(state["rng"])
+        history = [Epoch(**epoch) for epoch in state["progress"].pop("history")]
+        progress = _Progress(**state["progress"], history=history)
+        log.info("resuming %s after epoch %d", path, progress.epoch)
+        for record in history if on_epoch is not None else []:
+            on_epoch(record)
+    for epoch in range(progress.epoch + 1, math.ceil(cfg.max_steps / per_epoch) + 1):
         start = time.perf_counter()
         if n_schedule is not None:
-            n = n_schedule(epoch)
+            progress.n = n_schedule(epoch)
         if epoch_start is not None:
             epoch_start(epoch)
-        lr = optimizer.param_groups[0]["lr"]
+        n, lr = progress.n, optimizer.param_groups[0]["lr"]
         with tqdm(total=per_epoch, desc=f"epoch {epoch}", leave=False, mininterval=1) as bar:
             steps = _shuffled(train, cfg.batch_size, generator, augment_deg)
             loss = _train_epoch(model, steps, optimizer, scheduler, cfg, n, weights, bar)
             val = validate(model)
             bar.set_postfix(loss=f"{loss:.3f}", n=n, **{k: f"{v:.3f}" for k, v in val.items()})
         record = Epoch(epoch, loss, n, lr, time.perf_counter() - start, val)
-        history.append(record)
+        stop = progress.record(record, model, cfg, plateau=n_schedule is None)
+        if path is not None and not stop:
+            _save(path, model, optimizer, scheduler, generator, progress)
         if on_epoch is not None:
             on_epoch(record)
-        if val["val_score"] < best_score:
-            best_score, best_epoch, stale = val["val_score"], epoch, 0
-            best_state = copy.deepcopy(model.state_dict())
-            continue
-        stale += 1
-        if n > 1 and stale >= cfg.ewta_patience and n_schedule is None:
-            n, stale = next_n(n), 0
-        elif n == 1 and stale >= cfg.stop_patience:
+        if stop:
             break
-    return FitResult(best_state, best_epoch, history)
+    if path is not None:
+        path.unlink(missing_ok=True)
+    return FitResult(progress.best_state, progress.best_epoch, progress.history)
+
+
+def _save(
+    path: Path,
+    model: nn.Module,
+    optimizer: torch.optim.Optimizer,
+    scheduler: torch.optim.lr_scheduler.LRScheduler,
+    generator: torch.Generator,
+    progress: _Progress,
+) -> None:
+    """Everything ``fit`` needs to go on after ``progress.epoch``, written atomically."""
+    state = {
+        "model": model.state_dict(),
+        "optimizer": optimizer.state_dict(),
+        "scheduler": scheduler.state_dict(),
+        "generator": generator.get_state(),
+        "rng": torch.get_rng_state(),
+        "progress": {**vars(progress), "history": [asdict(e) for e in progress.history]},
+    }
+    with atomic_path(path) as tmp:
+        torch.save(state, tmp)

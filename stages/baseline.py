@@ -4,7 +4,7 @@ as the backbone is, its metrics under the method's name."""
 from amend.config import BASELINE_BACKBONES, BackboneConfig, train_with
 from amend.data.batches import load_fold
 from amend.models.registry import build_backbone
-from stages.common import parse_args, seed_everything
+from stages.common import CHECKPOINTS, parse_args, seed_everything
 from stages.pretrain import train_and_test
 
 if __name__ == "__main__":
@@ -18,5 +18,14 @@ if __name__ == "__main__":
     train_cfg = train_with(params.train, params.baselines.train[args.method])
     splits = load_fold(args.data)
     train_and_test(
-        args, params, model, backbone, train_cfg, splits, "baseline", args.method, args.method
+        args,
+        params,
+        model,
+        backbone,
+        train_cfg,
+        splits,
+        "baseline",
+        args.method,
+        args.method,
+        checkpoints=CHECKPOINTS,
     )

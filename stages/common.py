@@ -26,6 +26,7 @@ if TYPE_CHECKING:
     from amend.train import Epoch
 
 PARAMS = Path("params.yaml")
+CHECKPOINTS = Path("checkpoints")  # resumable training states (amend.train), not in git
 THREADS = 2  # benchmarks/train_speed.py: 2 threads beat 1 on the 2-core machine
 
 

@@ -12,7 +12,7 @@ from amend.io import load_arrays, load_checkpoint, save_checkpoint, write_csv, w
 from amend.moe.experts import expert_path, train_experts
 from amend.report import flat_metrics
 from amend.tracking import stage_run
-from stages.common import log_epoch, parse_args, seed_everything, tracking
+from stages.common import CHECKPOINTS, log_epoch, parse_args, seed_everything, tracking
 
 if __name__ == "__main__":
     args, params = parse_args(
@@ -25,7 +25,7 @@ if __name__ == "__main__":
     pretrained = load_checkpoint(args.pretrained)["state_dict"]
     n_experts = params.cluster.n_clusters
     processes = min(n_experts, 2 * (os.cpu_count() or 1))  # single-thread workers
-    results = train_experts(train, val, labels, pretrained, params, processes)
+    results = train_experts(train, val, labels, pretrained, params, processes, CHECKPOINTS)
     logged = {"seed": params.seed, "data.augment_rotation_deg": params.data.augment_rotation_deg}
     logged.update(flatten(params, "backbone", "train", "cluster", "expert"))
     context, summary = tracking(params), {}

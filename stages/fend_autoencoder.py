@@ -12,7 +12,7 @@ from amend.io import save_checkpoint, write_csv
 from amend.models.fend import TrajectoryAutoencoder
 from amend.tracking import stage_run
 from amend.train import fit, loss_validation
-from stages.common import epoch_logger, parse_args, seed_everything, tracking
+from stages.common import CHECKPOINTS, epoch_logger, parse_args, seed_everything, tracking
 
 if __name__ == "__main__":
     args, params = parse_args(__doc__, "fold", "data", "model", "plots")
@@ -40,6 +40,7 @@ if __name__ == "__main__":
             seed=params.seed,
             n_start=model.n_start,
             on_epoch=epoch_logger(curve),
+            checkpoints=CHECKPOINTS,
         )
         save_checkpoint(args.model, result.state_dict, {})
         write_csv(args.plots, pd.DataFrame(curve))

@@ -16,7 +16,7 @@ from amend.models.registry import build_backbone
 from amend.report import flat_metrics
 from amend.tracking import stage_run
 from amend.train import evaluate, fit, trajectory_validation
-from stages.common import epoch_logger, parse_args, seed_everything, tracking
+from stages.common import CHECKPOINTS, epoch_logger, parse_args, seed_everything, tracking
 
 
 def train_and_test(
@@ -72,4 +72,14 @@ if __name__ == "__main__":
     seed_everything(params.seed)
     model = build_backbone(params.backbone)
     splits = load_fold(args.data)
-    train_and_test(args, params, model, params.backbone, params.train, splits, "pretrain", "ewta")
+    train_and_test(
+        args,
+        params,
+        model,
+        params.backbone,
+        params.train,
+        splits,
+        "pretrain",
+        "ewta",
+        checkpoints=CHECKPOINTS,
+    )

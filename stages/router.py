@@ -14,7 +14,7 @@ from amend.moe.router import Router, accuracy_validation
 from amend.report import flat_metrics
 from amend.tracking import stage_run
 from amend.train import fit
-from stages.common import epoch_logger, parse_args, seed_everything, tracking
+from stages.common import CHECKPOINTS, epoch_logger, parse_args, seed_everything, tracking
 
 if __name__ == "__main__":
     args, params = parse_args(
@@ -41,6 +41,7 @@ if __name__ == "__main__":
             seed=params.seed,
             n_start=1,  # no hypotheses: only the stopping rule of the schedule applies
             on_epoch=epoch_logger(curve),
+            checkpoints=CHECKPOINTS,
         )
         save_checkpoint(args.out, result.state_dict, {"n_experts": params.cluster.n_clusters})
         write_csv(args.plots, pd.DataFrame(curve))

@@ -17,23 +17,79 @@ def test_next_n_goes_from_20_down_to_1():
     assert next_n(1) == 1
 
 
-def _fit(hotel, seed, cfg=TINY, weights=None):
+def _fit(hotel, seed, cfg=TINY, weights=None, name="ewta", **options):
     torch.manual_seed(123)  # the init is the caller's; fit seeds order, dropout, rotation
-    model = build_backbone(BackboneConfig())
+    model = build_backbone(BackboneConfig(name=name))
     train, val = hotel.select(slice(0, 768)), hotel.select(slice(768, 1024))
     validate = trajectory_validation(val, 512)
     return fit(
-        model, train, cfg, validate=validate, seed=seed, n_start=20, augment_deg=15, weights=weights
+        model,
+        train,
+        cfg,
+        validate=validate,
+        seed=seed,
+        n_start=20,
+        augment_deg=15,
+        weights=weights,
+        **options,
     )
 
 
-def test_same_seed_same_result(hotel):
-    first, second = _fit(hotel, 0), _fit(hotel, 0)
+def _same(first, second):
     assert [e.row() | {"seconds": 0} for e in first.history] == [
         e.row() | {"seconds": 0} for e in second.history
     ]
+    assert first.best_epoch == second.best_epoch
     for key, value in first.state_dict.items():
         assert torch.equal(value, second.state_dict[key])
+
+
+def test_same_seed_same_result(hotel):
+    _same(_fit(hotel, 0), _fit(hotel, 0))
+
+
+class Interrupt(Exception):
+    pass
+
+
+def _interrupt_after(epoch):
+    def on_epoch(record):
+        if record.epoch == epoch:
+            raise Interrupt
+
+    return on_epoch
+
+
+RESUMABLE = TrainConfig(max_steps=24, batch_size=128, ewta_patience=1, stop_patience=9)  # 4 epochs
+
+
+@pytest.mark.parametrize("name", ["ewta", "trajectron_cvae"])
+def test_an_interrupted_training_resumes_to_the_same_result(hotel, tmp_path, name):
+    whole = _fit(hotel, 0, RESUMABLE, name=name, checkpoints=tmp_path / "whole")
+    assert len(whole.history) == 4 and not list((tmp_path / "whole").iterdir())
+    with pytest.raises(Interrupt):
+        _fit(hotel, 0, RESUMABLE, name=name, checkpoints=tmp_path, on_epoch=_interrupt_after(2))
+    assert len(list(tmp_path.glob("*.pt"))) == 1
+    seen = []
+    resumed = _fit(hotel, 0, RESUMABLE, name=name, checkpoints=tmp_path, on_epoch=seen.append)
+    _same(whole, resumed)
+    assert [e.epoch for e in seen] == [1, 2, 3, 4]  # the saved epochs first
+    assert [e.seconds for e in seen[:2]] == [e.seconds for e in resumed.history[:2]]
+    assert not list(tmp_path.glob("*.pt"))
+
+
+def test_a_training_with_another_start_does_not_resume(hotel, tmp_path):
+    with pytest.raises(Interrupt):
+        _fit(hotel, 0, RESUMABLE, checkpoints=tmp_path, on_epoch=_interrupt_after(2))
+    saved = list(tmp_path.glob("*.pt"))
+    other = _fit(hotel, 1, RESUMABLE, checkpoints=tmp_path)
+    _same(other, _fit(hotel, 1, RESUMABLE))
+    assert list(tmp_path.glob("*.pt")) == saved  # seed 0's state is left for its own resume
+
+
+def test_checkpoints_refuse_an_epoch_start(hotel, tmp_path):
+    with pytest.raises(ValueError, match="epoch_start"):
+        _fit(hotel, 0, checkpoints=tmp_path, epoch_start=lambda epoch: None)
 
 
 def test_schedule_follows_validation(hotel):

@@ -39,11 +39,13 @@ def train_expert(
     labels: dict[str, torch.Tensor],
     pretrained: dict[str, torch.Tensor],
     params: Params,
+    checkpoints: Path | None = None,
 ) -> FitResult:
     """Train expert c with eq. 1 weights, selected on eq. 1-weighted validation, on one thread.
 
     labels: the cluster of every ``train`` and ``val`` sample. The result depends on nothing
     but these arguments, whether it runs here or in a worker of ``train_experts``.
+    checkpoints: ``fit``'s directory of resumable training states.
     """
     torch.set_num_threads(1)
     weights = {s: expert_weights(labels[s], expert, params.expert.alpha) for s in labels}
@@ -58,6 +60,7 @@ def train_expert(
         n_start=model.n_start,
         augment_deg=params.data.augment_rotation_deg,
         weights=weights["train"],
+        checkpoints=checkpoints,
     )
 
 
@@ -68,6 +71,7 @@ def train_experts(
     pretrained: dict[str, torch.Tensor],
     params: Params,
     processes: int,
+    checkpoints: Path | None = None,
 ) -> list[FitResult]:
     """The C experts of a fold, trained side by side in ``processes`` single-thread workers.
 
@@ -75,7 +79,13 @@ def train_experts(
     training (``benchmarks/train_speed.py --parallel``), so the experts train in parallel.
     """
     job = partial(
-        train_expert, train=train, val=val, labels=labels, pretrained=pretrained, params=params
+        train_expert,
+        train=train,
+        val=val,
+        labels=labels,
+        pretrained=pretrained,
+        params=params,
+        checkpoints=checkpoints,
     )
     context = multiprocessing.get_context("spawn")  # no forked copy of the parent's threads
     with ProcessPoolExecutor(processes, mp_context=context) as pool:
