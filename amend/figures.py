@@ -17,6 +17,7 @@ from sklearn.decomposition import PCA  # noqa: E402
 from amend.io import atomic_path  # noqa: E402
 
 MAX_POINTS = 5000  # a seeded subsample keeps the scatter readable and the PNG small
+LINE_STYLES = ("-", "--", ":", "-.")  # sweeps: one per group of runs, a colour per column
 
 
 def latent_projection(latent: np.ndarray, labels: np.ndarray, seed: int) -> Figure:
@@ -68,13 +69,14 @@ def sweep_figure(panels: dict[str, list[pd.DataFrame]], columns: tuple[str, ...]
     """
     figure, axes = plt.subplots(1, len(panels), figsize=(5 * len(panels), 4), squeeze=False)
     for ax, (key, groups) in zip(axes[0], panels.items(), strict=True):
-        for group in groups:
-            for column in columns:
+        for g, group in enumerate(groups):
+            for c, column in enumerate(columns):
+                style = {"color": f"C{c}", "linestyle": LINE_STYLES[g % len(LINE_STYLES)]}
                 label = f"{column} ({group['folds'].iloc[0]})"
-                ax.plot(group[key].astype(float), group[column], marker="o", label=label)
+                ax.plot(group[key].astype(float), group[column], marker="o", label=label, **style)
         ax.set(xlabel=key, ylabel="test minFDE20 (m)")
-        if groups:
-            ax.legend(fontsize="small")
+        if groups:  # below the panel, clear of the lines
+            ax.legend(fontsize="small", loc="upper center", bbox_to_anchor=(0.5, -0.15), ncols=2)
         else:
             ax.text(0.5, 0.5, "no sweep archived", ha="center", transform=ax.transAxes)
     return figure
