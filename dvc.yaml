@@ -3,6 +3,8 @@ stages:
     cmd: python -m stages.fetch --out data/raw
     deps:
       - stages/fetch.py
+      - stages/common.py
+      - amend/config.py
       - amend/data/raw.py
       - amend/data/eth_ucy.sha256
     outs:
@@ -15,6 +17,8 @@ stages:
       deps:
         - data/raw
         - stages/fold_split.py
+        - stages/common.py
+        - amend/config.py
         - amend/io.py
         - amend/data/__init__.py
         - amend/data/raw.py
@@ -40,6 +44,8 @@ stages:
       deps:
         - data/folds/${item}
         - stages/pretrain.py
+        - stages/common.py
+        - amend/config.py
         - amend/data/batches.py
         - amend/models
         - amend/losses.py
@@ -77,6 +83,8 @@ stages:
     deps:
       - data/folds/${item.fold}
       - stages/baseline.py
+      - stages/common.py
+      - amend/config.py
       - stages/pretrain.py
       - amend/data/batches.py
       - amend/models
@@ -113,6 +121,8 @@ stages:
       deps:
         - data/folds/${item}
         - stages/fend_autoencoder.py
+        - stages/common.py
+        - amend/config.py
         - amend/models/fend.py
         - amend/data/batches.py
         - amend/train.py
@@ -141,6 +151,8 @@ stages:
         - data/folds/${item}
         - models/fend/${item}/autoencoder.pt
         - stages/fend_classes.py
+        - stages/common.py
+        - amend/config.py
         - amend/models/fend.py
         - amend/moe/clustering.py
         - amend/data/batches.py
@@ -169,6 +181,8 @@ stages:
         - data/folds/${item}
         - models/fend/${item}/classes.npz
         - stages/fend.py
+        - stages/common.py
+        - amend/config.py
         - stages/pretrain.py
         - amend/data/batches.py
         - amend/models
@@ -208,6 +222,8 @@ stages:
         - data/folds/${item}
         - models/pretrain/${item}.pt
         - stages/cluster.py
+        - stages/common.py
+        - amend/config.py
         - amend/moe/clustering.py
         - amend/figures.py
         - amend/data/batches.py
@@ -241,6 +257,8 @@ stages:
         - models/pretrain/${item}.pt
         - models/cluster/${item}.npz
         - stages/experts.py
+        - stages/common.py
+        - amend/config.py
         - amend/moe/experts.py
         - amend/data/batches.py
         - amend/models
@@ -278,6 +296,8 @@ stages:
         - models/experts/${item}
         - models/cluster/${item}.npz
         - stages/rank.py
+        - stages/common.py
+        - amend/config.py
         - amend/moe/ranking.py
         - amend/moe/experts.py
         - amend/data/batches.py
@@ -307,6 +327,8 @@ stages:
         - models/pretrain/${item}.pt
         - models/rank/${item}.npz
         - stages/router.py
+        - stages/common.py
+        - amend/config.py
         - amend/moe/router.py
         - amend/data/batches.py
         - amend/models
@@ -344,6 +366,8 @@ stages:
         - models/experts/${item}
         - models/router/${item}.pt
         - stages/evaluate.py
+        - stages/common.py
+        - amend/config.py
         - amend/moe
         - amend/data/batches.py
         - amend/models
@@ -380,6 +404,8 @@ stages:
       - reports/experiments
       - plots
       - stages/report.py
+      - stages/common.py
+      - amend/config.py
       - amend/report.py
       - amend/figures.py
       - amend/io.py

@@ -188,10 +188,17 @@ def _covered(path: str, deps: list[str]) -> bool:
     return any(path == dep or path.startswith(dep.rstrip("/") + "/") for dep in deps)
 
 
+# what a stage's script imports -> the files it must depend on
+REQUIRED_DEPS = {
+    "amend.io": ["amend/io.py"],  # writes the outputs (e.g. compressed .npz)
+    "stages.common": ["stages/common.py", "amend/config.py"],  # seeding, threads, params
+}
+
+
 def test_stages_depend_on_the_code_that_writes_their_outputs(repo: Path) -> None:
-    # STYLE: "every dependency ... declared in dvc.yaml". A stage that writes its outputs
-    # through amend/io.py must re-run when io.py changes (e.g. compressed .npz), or
-    # `dvc repro` keeps outputs the current code would not produce.
+    # STYLE: "every dependency ... declared in dvc.yaml". A stage must re-run when the code
+    # that seeds it, reads its params or writes its outputs changes, or `dvc repro` keeps
+    # outputs the current code would not produce.
     stages = yaml.safe_load((repo / "dvc.yaml").read_text())["stages"]
     missing = []
     for name, stage in stages.items():
@@ -199,10 +206,11 @@ def test_stages_depend_on_the_code_that_writes_their_outputs(repo: Path) -> None
         module = body["cmd"].split("-m ", 1)[1].split()[0]  # python -m stages.<name> ...
         script = repo / (module.replace(".", "/") + ".py")
         deps = [str(dep) for dep in body.get("deps", [])]
-        for imported in _imported_modules(script):
-            if imported == "amend.io" and not _covered("amend/io.py", deps):
-                missing.append(f"{name}: amend/io.py")
-    assert not missing, f"stages writing through amend.io without depending on it: {missing}"
+        for imported in _imported_modules(script) & REQUIRED_DEPS.keys():
+            missing += [
+                f"{name}: {path}" for path in REQUIRED_DEPS[imported] if not _covered(path, deps)
+            ]
+    assert not missing, f"stages without a dependency on code they run: {missing}"
 
 
 AMEND_STAGES = ("pretrain", "cluster", "experts", "rank", "router", "evaluate")
