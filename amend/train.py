@@ -164,11 +164,10 @@ def _train_epoch(
 
 @dataclass
 class _Progress:
-    """The loop's state after ``epoch`` epochs: EWTA's n and the best epoch so far."""
+    """The loop's state after the epochs of ``history``: EWTA's n and the best epoch so far."""
 
     n: int
     best_state: dict[str, torch.Tensor]
-    epoch: int = 0
     best_score: float = float("inf")
     best_epoch: int = 0
     stale: int = 0
@@ -177,7 +176,6 @@ class _Progress:
     def record(self, epoch: Epoch, model: nn.Module, cfg: TrainConfig, plateau: bool) -> bool:
         """Add the epoch; keep its weights if best; EWTA's plateau rule (if ``plateau``)
         updates n. True when the stopping rule ends the training."""
-        self.epoch = epoch.epoch
         self.history.append(epoch)
         if epoch.val["val_score"] < self.best_score:
             self.best_score, self.best_epoch, self.stale = epoch.val["val_score"], epoch.epoch, 0
@@ -252,10 +250,11 @@ def fit(
         torch.set_rng_state(state["rng"])
         history = [Epoch(**epoch) for epoch in state["progress"].pop("history")]
         progress = _Progress(**state["progress"], history=history)
-        log.info("resuming %s after epoch %d", path, progress.epoch)
-        for record in history if on_epoch is not None else []:
-            on_epoch(record)
-    for epoch in range(progress.epoch + 1, math.ceil(cfg.max_steps / per_epoch) + 1):
+        log.info("resuming %s after epoch %d", path, len(history))
+        if on_epoch is not None:
+            for record in history:
+                on_epoch(record)
+    for epoch in range(len(progress.history) + 1, math.ceil(cfg.max_steps / per_epoch) + 1):
         start = time.perf_counter()
         if n_schedule is not None:
             progress.n = n_schedule(epoch)
@@ -288,7 +287,7 @@ def _save(
     generator: torch.Generator,
     progress: _Progress,
 ) -> None:
-    """Everything ``fit`` needs to go on after ``progress.epoch``, written atomically."""
+    """Everything ``fit`` needs to go on after ``progress.history``, written atomically."""
     state = {
         "model": model.state_dict(),
         "optimizer": optimizer.state_dict(),
