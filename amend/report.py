@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 import pandas as pd
 import torch
@@ -206,15 +208,24 @@ def table1_markdown(
     return header + markdown(table)
 
 
-def legacy_folds(runs: dict[str, dict]) -> tuple[dict[str, dict], dict[str, dict[str, str]]]:
+class Legacy(NamedTuple):
+    """The legacy protocol's Table I folds (``legacy_folds``): {fold: merged metrics},
+    {fold: {Table I method: experiment}}, both in ``FOLDS`` order, and their summary (None
+    while no leaking experiment is archived)."""
+
+    per_fold: dict[str, dict]
+    sources: dict[str, dict[str, str]]
+    summary: dict | None
+
+
+def legacy_folds(runs: dict[str, dict]) -> Legacy:
     """The legacy protocol's Table I folds, assembled from the leaking archived experiments.
 
     runs: {name: {"summary": summary.json, "folds": {fold: merged metrics}}}. A method of a
     fold that several leaking experiments ran comes from the last in name order, so ``make
     legacy FOLD=eth`` (``legacy-central-eth``) replaces the methods of eth that an all-fold
     ``legacy-central`` ran, and a fold's parts may come from several experiments (``make
-    legacy FOLD=eth TARGETS=...``). Returns the per-fold metrics and {fold: {Table I method:
-    experiment}}, in ``FOLDS`` order.
+    legacy FOLD=eth TARGETS=...``).
     """
     per_fold, sources = {}, {}
     for name in sorted(runs):
@@ -230,7 +241,9 @@ def legacy_folds(runs: dict[str, dict]) -> tuple[dict[str, dict], dict[str, dict
                 shown = [m for m in TABLE1_METHODS if m in metrics]
                 sources.setdefault(fold, {}).update(dict.fromkeys(shown, name))
     folds = [fold for fold in FOLDS if fold in per_fold]
-    return {fold: per_fold[fold] for fold in folds}, {fold: sources[fold] for fold in folds}
+    per_fold = {fold: per_fold[fold] for fold in folds}
+    summary = summarise(per_fold, "central") if per_fold else None
+    return Legacy(per_fold, {fold: sources[fold] for fold in folds}, summary)
 
 
 def _no_legacy_page(page: str, missing: str) -> str:
@@ -241,31 +254,27 @@ def _no_legacy_page(page: str, missing: str) -> str:
     )
 
 
-def legacy_table1_markdown(runs: dict[str, dict]) -> str:
-    """reports/table1_legacy.md: Table I of the legacy protocol (``legacy_folds``)."""
-    per_fold, sources = legacy_folds(runs)
-    if not per_fold:
+def legacy_table1_markdown(legacy: Legacy) -> str:
+    """reports/table1_legacy.md: Table I of the legacy protocol."""
+    if legacy.summary is None:
         return _no_legacy_page("Table I", "experiment")
-    summary = summarise(per_fold, "central")
-    return table1_markdown(table1(per_fold, summary), summary, sources)
+    return table1_markdown(table1(legacy.per_fold, legacy.summary), legacy.summary, legacy.sources)
 
 
-def legacy_table3_markdown(runs: dict[str, dict]) -> str:
+def legacy_table3_markdown(legacy: Legacy) -> str:
     """reports/table3_legacy.md: Table III of the legacy protocol, from the leaking
-    experiments that supply AMEND (``legacy_folds``), whose metrics hold the routing accuracy."""
-    per_fold, sources = legacy_folds(runs)
-    amend = {fold: {"amend": found["amend"]} for fold, found in sources.items() if "amend" in found}
+    experiments that supply AMEND, whose metrics hold the routing accuracy."""
+    amend = {fold: {"amend": m["amend"]} for fold, m in legacy.sources.items() if "amend" in m}
     if not amend:
         return _no_legacy_page("Table III", "experiment with AMEND")
-    summary = summarise(per_fold, "central")
-    return table3_markdown(table3(per_fold, summary), summary, amend)
+    return table3_markdown(table3(legacy.per_fold, legacy.summary), legacy.summary, amend)
 
 
-def legacy_fig2_source(runs: dict[str, dict], preferred: str) -> tuple[str, str] | None:
+def legacy_fig2_source(legacy: Legacy, preferred: str) -> tuple[str, str] | None:
     """(fold, experiment) of the legacy protocol's Fig. 2: the leaking experiment that
     supplies AMEND of ``preferred`` (else of the first fold, in ``FOLDS`` order, that has
     it), whose ``expert_cluster/<fold>.csv`` its own evaluate stage wrote. None if none."""
-    _, sources = legacy_folds(runs)
+    sources = legacy.sources
     folds = sorted((f for f in sources if "amend" in sources[f]), key=lambda f: f != preferred)
     return (folds[0], sources[folds[0]]["amend"]) if folds else None
 
@@ -483,7 +492,7 @@ def legacy_errors(files: dict[str, dict[str, dict]]) -> tuple[dict, dict[str, di
     return {fold: merge_errors(merged[fold]) for fold in folds}, {f: sources[f] for f in folds}
 
 
-def legacy_intervals_markdown(runs: dict[str, dict], files: dict[str, dict], seed: int) -> str:
+def legacy_intervals_markdown(legacy: Legacy, files: dict[str, dict], seed: int) -> str:
     """reports/intervals_legacy.md: the intervals of the legacy protocol's per-sample errors
     (``legacy_errors`` of ``files``). The mean of folds only when every fold has errors: a
     mean over some folds is not the 5-fold mean."""
@@ -493,8 +502,7 @@ def legacy_intervals_markdown(runs: dict[str, dict], files: dict[str, dict], see
     scopes = interval_scopes(errors, seed)
     if set(errors) != set(FOLDS):
         scopes.pop("mean of folds", None)
-    summary = summarise(legacy_folds(runs)[0], "central")
-    return intervals_markdown(interval_tables(scopes), summary, sources)
+    return intervals_markdown(interval_tables(scopes), legacy.summary, sources)
 
 
 def _number(value: float, signed: bool) -> str:

@@ -13,12 +13,14 @@ from amend.report import (
     SWEEP_ROWS,
     SWEPT,
     TIMED_STAGES,
+    Legacy,
     fde_matrix,
     flat_metrics,
     interval_scopes,
     interval_tables,
     intervals_markdown,
     legacy_fig2_source,
+    legacy_folds,
     legacy_intervals_markdown,
     legacy_table1_markdown,
     legacy_table3_markdown,
@@ -65,10 +67,10 @@ def fold_metrics(folds: Path, fold: str) -> dict:
     return merge_fold({str(f): read_json(f) for f in (folds / fold).glob("*.json")})
 
 
-def legacy_fig2(experiments: Path, archived: dict[str, dict]) -> Figure:
+def legacy_fig2(experiments: Path, legacy: Legacy) -> Figure:
     """Fig. 2 of the legacy protocol, from the expert-cluster matrix of the leaking
     experiment that supplies AMEND of ``FIG2_FOLD`` (``legacy_fig2_source``)."""
-    found = legacy_fig2_source(archived, FIG2_FOLD)
+    found = legacy_fig2_source(legacy, FIG2_FOLD)
     if found is None:
         figure = plt.figure(figsize=(5, 1))
         figure.text(0.5, 0.5, "No leaking experiment with AMEND archived yet", ha="center")
@@ -120,6 +122,7 @@ if __name__ == "__main__":
         for path in sorted(args.experiments.glob("*/summary.json"))
     }
     runs = {"this run": summary} | {f"experiment {k}": v["summary"] for k, v in archived.items()}
+    legacy = legacy_folds(archived)
     sweeps = sweep_table(archived)
     fig2_fold = FIG2_FOLD if FIG2_FOLD in params.folds else params.folds[0]
     context = tracking(params)
@@ -129,14 +132,14 @@ if __name__ == "__main__":
         curves = learning_curves(args.plots, params.folds)
         intervals = interval_tables(interval_scopes(errors, params.seed))
         legacy_files = leaking_error_files(args.experiments, archived)
-        legacy_intervals = legacy_intervals_markdown(archived, legacy_files, params.seed)
+        legacy_intervals = legacy_intervals_markdown(legacy, legacy_files, params.seed)
         write_csv(args.reports / "table1.csv", first)
         pages = {
             "table1.md": table1_markdown(first, summary),
-            "table1_legacy.md": legacy_table1_markdown(archived),
+            "table1_legacy.md": legacy_table1_markdown(legacy),
             "table2.md": table2_markdown(table2(runs), summary),
             "table3.md": table3_markdown(table3(per_fold, summary), summary),
-            "table3_legacy.md": legacy_table3_markdown(archived),
+            "table3_legacy.md": legacy_table3_markdown(legacy),
             "sweeps.md": sweeps_markdown(sweeps),
             "seeds.md": seeds_markdown(seed_table(runs)),
             "intervals.md": intervals_markdown(intervals, summary),
@@ -149,7 +152,7 @@ if __name__ == "__main__":
         matrix = fde_matrix(read_csv(args.matrices / f"{fig2_fold}.csv"))
         title = f"Per-expert minFDE (m) on each cluster split, {fig2_fold} test set"
         save_figure(expert_radar(matrix, title), args.reports / "fig2_radar.png")
-        save_figure(legacy_fig2(args.experiments, archived), args.reports / "fig2_radar_legacy.png")
+        save_figure(legacy_fig2(args.experiments, legacy), args.reports / "fig2_radar_legacy.png")
         panels = {key: sweep_groups(sweeps, key) for key in SWEPT}
         columns = tuple(f"{row}_fde" for row in SWEEP_ROWS)
         save_figure(sweep_figure(panels, columns), args.reports / "sweeps.png")

@@ -78,13 +78,15 @@ def test_legacy_table_assembles_folds_of_leaking_experiments_the_last_by_name_wi
         "legacy-central": run("central", PER_FOLD),
         "alpha-0": run("backward", {"hotel": {"n_test": 50, "ewta": _block(9.0)}}),
     }
-    per_fold, sources = legacy_folds(runs)
+    legacy = legacy_folds(runs)
+    per_fold, sources = legacy.per_fold, legacy.sources
     assert sources == {"eth": {"ewta": "legacy-central-eth"}, "univ": {"ewta": "legacy-central"}}
     assert per_fold["eth"] == eth_again["eth"] and per_fold["univ"] == PER_FOLD["univ"]
-    text = legacy_table1_markdown(runs)
+    text = legacy_table1_markdown(legacy)
     assert "LEAKING" in text and "eth from `legacy-central-eth`" in text
     assert "| 5-fold mean | Traj++ EWTA | 2.00/10.00 |" in text  # Top 1 % FDE (12 + 8) / 2
-    assert "No leaking experiment" in legacy_table1_markdown({"alpha-0": runs["alpha-0"]})
+    leak_free = legacy_folds({"alpha-0": runs["alpha-0"]})
+    assert "No leaking experiment" in legacy_table1_markdown(leak_free)
 
 
 def test_legacy_fold_merges_the_methods_of_its_parts():
@@ -96,13 +98,14 @@ def test_legacy_fold_merges_the_methods_of_its_parts():
         "legacy-central-eth-trajectron": run({"eth": {"n_test": 100, "trajectron": _block(5.0)}}),
         "legacy-central-eth": run({"eth": {"n_test": 100, "ewta": _block(3.0)}}),
     }
-    per_fold, sources = legacy_folds(runs)
+    legacy = legacy_folds(runs)
+    per_fold, sources = legacy.per_fold, legacy.sources
     assert per_fold["eth"] == {"n_test": 100, "ewta": _block(3.0), "trajectron": _block(5.0)}
     assert sources["eth"] == {
         "ewta": "legacy-central-eth",
         "trajectron": "legacy-central-eth-trajectron",
     }
-    text = legacy_table1_markdown(runs)
+    text = legacy_table1_markdown(legacy)
     assert (
         "eth: ewta from `legacy-central-eth`, trajectron from `legacy-central-eth-trajectron`"
         in text
@@ -193,19 +196,20 @@ def test_legacy_table3_and_fig2_come_from_the_leaking_experiments_with_amend():
         "legacy-central-univ": run("central", {"univ": AMEND_FOLDS["univ"]}),
         "alpha-0": run("backward", {"eth": AMEND_FOLDS["eth"]}),
     }
-    text = legacy_table3_markdown(runs)
+    text = legacy_table3_markdown(legacy_folds(runs))
     assert "Table III: routing accuracy" in text and "LEAKING" in text
     assert "univ from `legacy-central-univ`" in text and "eth from" not in text
     assert "| univ | 0.50/0.25 | 0.25/0.50 |" in text
     assert "5-fold mean" not in text  # eth has no legacy AMEND
-    assert legacy_fig2_source(runs, "hotel") == ("univ", "legacy-central-univ")
+    assert legacy_fig2_source(legacy_folds(runs), "hotel") == ("univ", "legacy-central-univ")
     runs["legacy-central-eth"] = run("central", {"eth": AMEND_FOLDS["eth"]})
-    assert legacy_fig2_source(runs, "univ") == ("univ", "legacy-central-univ")  # preferred
-    assert legacy_fig2_source(runs, "hotel") == ("eth", "legacy-central-eth")  # FOLDS order
-    assert "| 5-fold mean | 0.50/0.25 |" in legacy_table3_markdown(runs)
+    legacy = legacy_folds(runs)
+    assert legacy_fig2_source(legacy, "univ") == ("univ", "legacy-central-univ")  # preferred
+    assert legacy_fig2_source(legacy, "hotel") == ("eth", "legacy-central-eth")  # FOLDS order
+    assert "| 5-fold mean | 0.50/0.25 |" in legacy_table3_markdown(legacy)
     leak_free = {"alpha-0": runs["alpha-0"]}
-    assert "No leaking experiment with AMEND" in legacy_table3_markdown(leak_free)
-    assert legacy_fig2_source(leak_free, "hotel") is None
+    assert "No leaking experiment with AMEND" in legacy_table3_markdown(legacy_folds(leak_free))
+    assert legacy_fig2_source(legacy_folds(leak_free), "hotel") is None
 
 
 def test_a_method_missing_from_a_fold_has_no_fold_mean():
@@ -369,15 +373,15 @@ def test_legacy_intervals_show_a_mean_of_folds_only_with_every_fold():
             for i, fold in enumerate(FOLDS)
         }
     }
-    runs = {"legacy-central": run(metrics)}
-    text = legacy_intervals_markdown(runs, files, seed=0)
+    legacy = legacy_folds({"legacy-central": run(metrics)})
+    text = legacy_intervals_markdown(legacy, files, seed=0)
     assert "LEAKING" in text and "eth from `legacy-central`" in text
     assert "| mean of folds | Traj++ EWTA |" in text
     del files["legacy-central"]["zara2"]
-    text = legacy_intervals_markdown(runs, files, seed=0)
+    text = legacy_intervals_markdown(legacy, files, seed=0)
     assert "| zara1 | Traj++ EWTA |" in text and "mean of folds" not in text
     assert "No leaking experiment with per-sample errors" in legacy_intervals_markdown(
-        runs, {}, seed=0
+        legacy, {}, seed=0
     )
 
 
