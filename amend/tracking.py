@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import fcntl
 import os
+import signal
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -77,6 +78,11 @@ def parent_run_id(tracking: Tracking) -> str:
         return run.info.run_id
 
 
+def _terminate(signum: int, frame: object) -> None:
+    """SIGTERM (``kill``, a job scheduler) as an exception, so the stage's run is ended."""
+    raise SystemExit(128 + signum)
+
+
 @contextmanager
 def stage_run(
     tracking: Tracking,
@@ -88,6 +94,8 @@ def stage_run(
     """A child run of the pipeline's parent, active for ``mlflow.log_*`` in the block.
 
     part: one of several runs of a stage (an expert), named ``<stage>@<fold>/<part>``.
+    The run ends FAILED on an exception and KILLED when interrupted (Ctrl-C, SIGTERM), so
+    a stopped stage does not stay RUNNING in the MLflow UI.
     """
     import mlflow
 
@@ -107,10 +115,18 @@ def stage_run(
     }
     child = client.create_run(experiment_id, run_name=name, tags=tags)
     mlflow.set_tracking_uri(tracking.uri)
-    with mlflow.start_run(run_id=child.info.run_id) as run:
-        if params:
-            mlflow.log_params(params)
-        yield run
+    previous = signal.signal(signal.SIGTERM, _terminate)
+    try:
+        with mlflow.start_run(run_id=child.info.run_id) as run:
+            if params:
+                mlflow.log_params(params)
+            try:
+                yield run
+            except (KeyboardInterrupt, SystemExit):
+                mlflow.end_run("KILLED")
+                raise
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 def log_to_parent(tracking: Tracking, params: dict[str, object], metrics: dict[str, float]) -> None:

@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import os
+import signal
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -97,6 +100,33 @@ def test_a_failing_stage_is_marked_failed(store: Path) -> None:
     assert mlflow.active_run() is None
 
 
+INTERRUPTED_SCRIPT = """
+import sys, time
+from pathlib import Path
+from amend.tracking import Tracking, stage_run
+root = Path(sys.argv[1])
+tracking = Tracking(f"sqlite:///{root / 'mlflow.db'}", root, "interrupted", "rev-params")
+with stage_run(tracking, "pretrain", "eth", {}):
+    print("ready", flush=True)
+    time.sleep(120)
+"""
+
+
+@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT], ids=["SIGTERM", "SIGINT"])
+def test_an_interrupted_stage_is_marked_killed(tmp_path: Path, signum: int) -> None:
+    """``kill`` (SIGTERM) or Ctrl-C (SIGINT) mid-stage: the run ends KILLED, not RUNNING."""
+    env = {**os.environ, "MLFLOW_DISABLE_TELEMETRY": "true"}
+    command = [sys.executable, "-c", INTERRUPTED_SCRIPT, str(tmp_path)]
+    process = subprocess.Popen(command, env=env, stdout=subprocess.PIPE, text=True)
+    assert process.stdout.readline() == "ready\n"
+    process.send_signal(signum)
+    assert process.wait(timeout=60) != 0
+    (child,) = [
+        r for r in _runs(_tracking(tmp_path, "interrupted", "")) if r.data.tags[ROLE_TAG] == "stage"
+    ]
+    assert child.info.status == "KILLED"
+
+
 def test_experiment_artifacts_live_under_the_root(store: Path) -> None:
     tracking = _tracking(store, "artifacts", "rev1-params1")
     with stage_run(tracking, "fetch", None, {}):
@@ -119,9 +149,6 @@ with stage_run(tracking, "pretrain", sys.argv[2], {"seed": 0}):
 
 def test_stages_started_at_once_share_a_new_store(tmp_path: Path) -> None:
     """Three stage processes race to create the database and the parent run."""
-    import subprocess
-    import sys
-
     env = {**os.environ, "MLFLOW_DISABLE_TELEMETRY": "true"}
     processes = [
         subprocess.Popen([sys.executable, "-c", STAGE_SCRIPT, str(tmp_path), fold], env=env)
