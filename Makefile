@@ -33,7 +33,8 @@ readme: setup
 
 # `make experiment NAME=<name> SET="-S key=value ..." [TARGETS="evaluate@hotel"]` runs a DVC
 # experiment (of TARGETS and what they need only, then the report, if given), deletes the
-# per-fold results and learning curves of another setup that TARGETS left in the workspace
+# per-fold results, Fig. 2's matrices and learning curves of another setup that TARGETS left
+# in the workspace
 # (amend/prune.py), copies its results to reports/experiments/<name>/ (Table II and the
 # README read them there) and puts the workspace back to the committed run. Needs a
 # committed workspace.

@@ -1,5 +1,5 @@
-"""Delete the per-fold results and learning curves in a workspace that belong to a setup
-other than its params.
+"""Delete the per-fold results, Fig. 2's matrices and learning curves in a workspace that
+belong to a setup other than its params.
 
     python -m amend.prune [--root .]
 
@@ -21,8 +21,9 @@ from pathlib import Path
 
 import yaml
 
-# the per-fold results and the learning curves (files or folders) the report and archive read
-PRUNED = ("metrics/folds/", "metrics/val/", "plots/")
+# the per-fold results, Fig. 2's matrices and the learning curves (files or folders) the
+# report and archive read
+PRUNED = ("metrics/folds/", "metrics/val/", "reports/expert_cluster/", "plots/")
 _MISSING = object()
 
 

@@ -67,14 +67,29 @@ def fold_metrics(folds: Path, fold: str) -> dict:
     return merge_fold({str(f): read_json(f) for f in (folds / fold).glob("*.json")})
 
 
+def placeholder(text: str) -> Figure:
+    """A figure that says why there is none."""
+    figure = plt.figure(figsize=(5, 1))
+    figure.text(0.5, 0.5, text, ha="center")
+    return figure
+
+
+def fig2(matrices: Path, fold: str) -> Figure:
+    """Fig. 2 from ``fold``'s expert-cluster matrix under ``matrices``, or a figure saying
+    there is none (an experiment whose targets leave out AMEND's evaluation of ``fold``)."""
+    path = matrices / f"{fold}.csv"
+    if not path.exists():
+        return placeholder(f"No AMEND evaluation of {fold} in this run")
+    title = f"Per-expert minFDE (m) on each cluster split, {fold} test set"
+    return expert_radar(fde_matrix(read_csv(path)), title)
+
+
 def legacy_fig2(experiments: Path, legacy: Legacy) -> Figure:
     """Fig. 2 of the legacy protocol, from the expert-cluster matrix of the leaking
     experiment that supplies AMEND of ``FIG2_FOLD`` (``legacy_fig2_source``)."""
     found = legacy_fig2_source(legacy, FIG2_FOLD)
     if found is None:
-        figure = plt.figure(figsize=(5, 1))
-        figure.text(0.5, 0.5, "No leaking experiment with AMEND archived yet", ha="center")
-        return figure
+        return placeholder("No leaking experiment with AMEND archived yet")
     fold, name = found
     matrix = fde_matrix(read_csv(experiments / name / "expert_cluster" / f"{fold}.csv"))
     title = f"LEGACY protocol (LEAKING): per-expert minFDE (m),\n{fold} test set, experiment {name}"
@@ -149,9 +164,7 @@ if __name__ == "__main__":
         for name, text in pages.items():
             with atomic_path(args.reports / name) as tmp:
                 tmp.write_text(text)
-        matrix = fde_matrix(read_csv(args.matrices / f"{fig2_fold}.csv"))
-        title = f"Per-expert minFDE (m) on each cluster split, {fig2_fold} test set"
-        save_figure(expert_radar(matrix, title), args.reports / "fig2_radar.png")
+        save_figure(fig2(args.matrices, fig2_fold), args.reports / "fig2_radar.png")
         save_figure(legacy_fig2(args.experiments, legacy), args.reports / "fig2_radar_legacy.png")
         panels = {key: sweep_groups(sweeps, key) for key in SWEPT}
         columns = tuple(f"{row}_fde" for row in SWEEP_ROWS)

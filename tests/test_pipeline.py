@@ -373,9 +373,11 @@ def test_prune_deletes_the_fold_results_of_another_setup(amend_run: dict, tmp_pa
     params = yaml.safe_load((root / "params.yaml").read_text())
 
     def workspace(name: str, changes: dict) -> Path:
-        """A copy of the run's lock, metrics and plots, with params.yaml's sections updated."""
+        """A copy of the run's lock, metrics, matrices and plots, with params.yaml's sections
+        updated."""
         copy = tmp_path / name
         shutil.copytree(root / "metrics", copy / "metrics")
+        shutil.copytree(root / "reports/expert_cluster", copy / "reports/expert_cluster")
         shutil.copytree(root / "plots", copy / "plots")
         shutil.copy2(root / "dvc.lock", copy / "dvc.lock")
         edited = {**params, **{k: {**params[k], **v} for k, v in changes.items()}}
@@ -393,10 +395,16 @@ def test_prune_deletes_the_fold_results_of_another_setup(amend_run: dict, tmp_pa
     assert (fend / "metrics/folds/hotel/ewta.json").is_file()
     assert (fend / "plots/fend/hotel/autoencoder.csv").is_file()
     assert not (fend / "metrics/folds/hotel/fend.json").exists()
-    # the experts' α changes: their learning-curve folder goes with AMEND's results
+    # the experts' α changes: their learning-curve folder and Fig. 2's matrix go with
+    # AMEND's results
     alpha = workspace("alpha", {"expert": {"alpha": 0.25}})
     deleted = prune(alpha)
-    assert {"metrics/folds/hotel/amend.json", "plots/experts/hotel"} <= set(deleted)
+    gone = {
+        "metrics/folds/hotel/amend.json",
+        "plots/experts/hotel",
+        "reports/expert_cluster/hotel.csv",
+    }
+    assert gone <= set(deleted)
     assert "metrics/folds/hotel/ewta.json" not in deleted
     assert not (alpha / "plots/experts/hotel").exists()
     assert (alpha / "plots/pretrain/hotel.csv").is_file()

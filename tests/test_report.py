@@ -1,3 +1,5 @@
+from pathlib import Path
+
 import pytest
 import torch
 
@@ -420,3 +422,14 @@ def test_an_archived_run_reads_only_the_folds_it_ran(tmp_path):
     run = archived_run(tmp_path / "summary.json")
     assert set(run["folds"]) == set(run["val"]) == {"eth"}
     assert run["folds"]["eth"] == PER_FOLD["eth"] and run["summary"] == summary
+
+
+def test_fig2_says_when_the_run_has_no_matrix_of_its_fold(tmp_path):
+    from stages.report import fig2
+
+    matrices = Path(__file__).parents[1] / "reports" / "expert_cluster"
+    radar = fig2(matrices, "hotel")
+    assert radar.axes[0].get_title().endswith("hotel test set")
+    missing = fig2(tmp_path, "hotel")
+    assert [t.get_text() for t in missing.texts] == ["No AMEND evaluation of hotel in this run"]
+    assert not missing.axes
