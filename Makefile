@@ -34,10 +34,9 @@ readme: setup
 # `make experiment NAME=<name> SET="-S key=value ..." [TARGETS="evaluate@hotel"]` runs a DVC
 # experiment (of TARGETS and what they need only, then the report, if given), deletes the
 # per-fold results, Fig. 2's matrices and learning curves of another setup that TARGETS left
-# in the workspace
-# (amend/prune.py), copies its results to reports/experiments/<name>/ (Table II and the
-# README read them there) and puts the workspace back to the committed run. Needs a
-# committed workspace.
+# in the workspace (amend/prune.py), copies its results to reports/experiments/<name>/
+# (Table II and the README read them there) and puts the workspace back to the committed
+# run. Needs a committed workspace.
 RESULTS := metrics plots reports/table1.md reports/table1.csv reports/table1_legacy.md \
 	reports/table2.md reports/table3.md reports/table3_legacy.md reports/fig2_radar.png \
 	reports/fig2_radar_legacy.png reports/sweeps.md reports/sweeps.png \
