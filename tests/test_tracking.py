@@ -101,9 +101,11 @@ def test_a_failing_stage_is_marked_failed(store: Path) -> None:
 
 
 INTERRUPTED_SCRIPT = """
-import sys, time
+import signal, sys, time
 from pathlib import Path
 from amend.tracking import Tracking, stage_run
+# Ctrl-C as in a terminal, also when pytest runs in a background job that ignores SIGINT
+signal.signal(signal.SIGINT, signal.default_int_handler)
 root = Path(sys.argv[1])
 tracking = Tracking(f"sqlite:///{root / 'mlflow.db'}", root, "interrupted", "rev-params")
 with stage_run(tracking, "pretrain", "eth", {}):
