@@ -3,6 +3,7 @@ from pathlib import Path
 import pytest
 import torch
 
+from amend.config import FOLDS
 from amend.report import (
     flat_metrics,
     interval_scopes,
@@ -291,6 +292,31 @@ def test_seed_table_gives_mean_and_sample_std_over_runs_that_differ_in_seed_only
     assert tiny.loc["AMEND − EWTA", "all"] == "+0.00±0.00/+0.00±0.00"
     assert seed_table({"this run": run(0, 0.5)}).empty
     assert "No runs differ in seed only yet." in seeds_markdown(seed_table({"r": run(0, 0.5)}))
+
+
+def test_single_fold_seed_runs_on_every_fold_give_a_five_fold_mean_over_seeds():
+    def run(fold: str, seed: int, all_fde: float) -> dict:
+        metrics = {"n_test": 10, "ewta": _block(1.0), "amend": _block(all_fde)}
+        return summarise({fold: metrics}, "backward", {**SETUP, "seed": seed})
+
+    # AMEND's All FDE on fold i is 0.1 * (i + 1) + 0.2 * seed: the seeds' 5-fold means are
+    # 0.3 and 0.5 (mean 0.4, sample std 0.14); EWTA's is 1.0 on every fold and seed
+    runs = {
+        f"seed-{seed}-{fold}": run(fold, seed, 0.1 * (i + 1) + 0.2 * seed)
+        for i, fold in enumerate(FOLDS)
+        for seed in (0, 1)
+    }
+    table = seed_table(runs)
+    mean = table[table["folds"] == "5-fold mean"].set_index("method")
+    assert mean.index.tolist() == ["Traj++ EWTA", "AMEND", "AMEND − EWTA"]
+    assert mean.loc["AMEND", "seeds"] == "0+1" and mean.loc["AMEND", "expert.alpha"] == "0.5"
+    assert mean.loc["AMEND", "all"] == "0.50±0.00/0.40±0.14"
+    assert mean.loc["Traj++ EWTA", "all"] == "0.50±0.00/1.00±0.00"
+    assert mean.loc["AMEND − EWTA", "all"] == "+0.00±0.00/-0.60±0.14"
+    assert (table["folds"] != "5-fold mean").sum() == 3 * len(FOLDS)  # the per-fold rows
+    # a fold without its seed runs: no 5-fold row
+    partial = seed_table({k: v for k, v in runs.items() if not k.endswith("-eth")})
+    assert "5-fold mean" not in set(partial["folds"])
 
 
 def _errors(n: int, seed: int, scale: float) -> tuple[torch.Tensor, torch.Tensor]:
