@@ -428,6 +428,8 @@ stages:
           cache: false
       - reports/table2.md:
           cache: false
+      - reports/table2_legacy.md:
+          cache: false
       - reports/table3.md:
           cache: false
       - reports/table3_legacy.md:

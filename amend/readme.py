@@ -34,8 +34,8 @@ def _demoted(markdown: str, title: str | None = None) -> str:
 
 def results_section(reports: Path) -> str:
     """The generated markdown: this run's pages, Fig. 2, sweeps, then the legacy protocol's
-    Tables I and III, intervals and Fig. 2."""
-    legacy = ("table1_legacy.md", "table3_legacy.md", "intervals_legacy.md")
+    Tables I–III, intervals and Fig. 2."""
+    legacy = ("table1_legacy.md", "table2_legacy.md", "table3_legacy.md", "intervals_legacy.md")
     pages = (*PAGES, "sweeps.md", "seeds.md", "intervals.md", "timings.md", *legacy)
     missing = [p for p in pages if not (reports / p).is_file()]
     if missing:

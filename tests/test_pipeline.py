@@ -360,7 +360,7 @@ def test_amend_stages_through_dvc(amend_run: dict) -> None:
     assert "paper" in (root / "reports/table3.md").read_text()
     assert (root / "reports/fig2_radar.png").stat().st_size > 0
     # the legacy protocol's pages, from the copied archives (or saying there are none)
-    for page in ("table3_legacy.md", "intervals_legacy.md"):
+    for page in ("table2_legacy.md", "table3_legacy.md", "intervals_legacy.md"):
         assert "LEAKING" in (root / "reports" / page).read_text(), page
     assert (root / "reports/fig2_radar_legacy.png").stat().st_size > 0
 

@@ -19,6 +19,7 @@ def _reports(root: Path) -> Path:
     (reports / "intervals.md").write_text("# Intervals\n\n## fde\n\n0.5 [0.4, 0.6]\n")
     (reports / "timings.md").write_text("# Times\n\n| stage | hotel |\n")
     (reports / "table1_legacy.md").write_text("# Table I (LEGACY)\n\nlegacy rows\n")
+    (reports / "table2_legacy.md").write_text("# Table II (LEGACY)\n\nvariant rows\n")
     (reports / "table3_legacy.md").write_text("# Table III (LEGACY)\n\nrouting rows\n")
     (reports / "intervals_legacy.md").write_text("# Intervals (LEGACY)\n\n## fde\n")
     return reports
@@ -34,6 +35,7 @@ def test_section_holds_every_page_demoted(tmp_path):
     assert "### Intervals\n\n#### fde\n\n0.5 [0.4, 0.6]" in section
     assert "### Times\n\n| stage | hotel |" in section
     assert "### Table I (LEGACY)\n\nlegacy rows" in section
+    assert "### Table II (LEGACY)\n\nvariant rows" in section
     assert "### Table III (LEGACY)\n\nrouting rows" in section
     assert "### Intervals (LEGACY)\n\n#### fde" in section
     assert "reports/fig2_radar_legacy.png" in section

@@ -13,6 +13,7 @@ from amend.report import (
     legacy_folds,
     legacy_intervals_markdown,
     legacy_table1_markdown,
+    legacy_table2_markdown,
     legacy_table3_markdown,
     merge_errors,
     merge_fold,
@@ -213,6 +214,31 @@ def test_legacy_table3_and_fig2_come_from_the_leaking_experiments_with_amend():
     leak_free = {"alpha-0": runs["alpha-0"]}
     assert "No leaking experiment with AMEND" in legacy_table3_markdown(legacy_folds(leak_free))
     assert legacy_fig2_source(legacy_folds(leak_free), "hotel") is None
+
+
+def test_legacy_table2_averages_amend_and_its_routing_over_the_leaking_folds_with_amend():
+    def run(derivative: str, per_fold: dict, setup: dict) -> dict:
+        return {"summary": summarise(per_fold, derivative, setup), "folds": per_fold}
+
+    univ = {"univ": {**AMEND_FOLDS["univ"], "amend": _block(1.5)}}
+    runs = {  # EWTA on both folds; AMEND on eth and univ, at α 0.5 and 1.0
+        "legacy-central": run("central", PER_FOLD, {}),
+        "legacy-central-eth": run("central", {"eth": AMEND_FOLDS["eth"]}, SETUP),
+        "legacy-central-univ": run("central", univ, {**SETUP, "expert.alpha": 1.0}),
+        "alpha-0": run("backward", AMEND_FOLDS, SETUP),  # leak-free: not in the table
+    }
+    text = legacy_table2_markdown(legacy_folds(runs), runs)
+    assert "Table II: AMEND variants" in text and "LEAKING" in text
+    assert "eth from `legacy-central-eth`, univ from `legacy-central-univ`" in text
+    # AMEND's All FDE 0.5 on eth and 1.5 on univ; cluster-based routing 0.75 on both
+    assert "| legacy experiments | AMEND | LEGACY (leaks) | eth+univ | 0 | latent | 3 | – |" in text
+    assert "| AMEND, cluster-based routing (eq. 3) |" in text and "| 0.50/0.75 |" in text
+    assert "| 0.50/1.00 |" in text  # AMEND's All: (0.5 + 1.5) / 2
+    assert "paper (5-fold)" in text and "alpha-0" not in text
+    only_ewta = {"legacy-central": runs["legacy-central"]}
+    assert "No leaking experiment with AMEND" in legacy_table2_markdown(
+        legacy_folds(only_ewta), only_ewta
+    )
 
 
 def test_a_method_missing_from_a_fold_has_no_fold_mean():
