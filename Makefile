@@ -38,6 +38,7 @@ readme: setup
 # (Table II and the README read them there) and puts the workspace back to the committed
 # run. Needs a committed workspace.
 RESULTS := metrics plots reports/table1.md reports/table1.csv reports/table1_legacy.md \
+	reports/protocols.md \
 	reports/table2.md reports/table2_legacy.md reports/table3.md reports/table3_legacy.md \
 	reports/fig2_radar.png reports/fig2_radar_legacy.png reports/sweeps.md reports/sweeps.png \
 	reports/seeds.md reports/intervals.md reports/intervals_legacy.md reports/timings.md \

@@ -426,6 +426,8 @@ stages:
           cache: false
       - reports/table1_legacy.md:
           cache: false
+      - reports/protocols.md:
+          cache: false
       - reports/table2.md:
           cache: false
       - reports/table2_legacy.md:

@@ -27,6 +27,8 @@ from amend.report import (
     legacy_table3_markdown,
     merge_errors,
     merge_fold,
+    protocols_markdown,
+    protocols_table,
     seed_table,
     seeds_markdown,
     summarise,
@@ -153,6 +155,7 @@ if __name__ == "__main__":
         pages = {
             "table1.md": table1_markdown(first, summary),
             "table1_legacy.md": legacy_table1_markdown(legacy),
+            "protocols.md": protocols_markdown(protocols_table(summary, legacy)),
             "table2.md": table2_markdown(table2(runs), summary),
             "table3.md": table3_markdown(table3(per_fold, summary), summary),
             "table2_legacy.md": legacy_table2_markdown(legacy, archived),

@@ -356,6 +356,7 @@ def test_amend_stages_through_dvc(amend_run: dict) -> None:
     assert summary["mean"]["routing_accuracy"] == accuracy  # one fold
     assert summary["setup"]["cluster.n_clusters"] == 2
     assert "AMEND" in (root / "reports/table1.md").read_text()
+    assert "| AMEND | this run, leak-free |" in (root / "reports/protocols.md").read_text()
     assert "this run" in (root / "reports/table2.md").read_text()
     assert "paper" in (root / "reports/table3.md").read_text()
     assert (root / "reports/fig2_radar.png").stat().st_size > 0

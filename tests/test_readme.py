@@ -12,7 +12,7 @@ from amend.readme import END, START, results_section, update_readme
 def _reports(root: Path) -> Path:
     reports = root / "reports"
     reports.mkdir()
-    for page in ("table1", "table2", "table3"):
+    for page in ("table1", "protocols", "table2", "table3"):
         (reports / f"{page}.md").write_text(f"# {page} title\n\nbody of {page}\n\n## detail\n")
     (reports / "sweeps.md").write_text("# Sweeps\n\n## α\n\nrows\n")
     (reports / "seeds.md").write_text("# Seeds\n\nmean ± std\n")
@@ -27,7 +27,7 @@ def _reports(root: Path) -> Path:
 
 def test_section_holds_every_page_demoted(tmp_path):
     section = results_section(_reports(tmp_path))
-    for page in ("table1", "table2", "table3"):
+    for page in ("table1", "protocols", "table2", "table3"):
         assert f"### {page} title\n\nbody of {page}" in section
     assert "#### detail" in section and "\n# " not in section and "\n## " not in section
     assert "reports/fig2_radar.png" in section and "reports/sweeps.png" in section

@@ -17,6 +17,8 @@ from amend.report import (
     legacy_table3_markdown,
     merge_errors,
     merge_fold,
+    protocols_markdown,
+    protocols_table,
     seed_table,
     seeds_markdown,
     summarise,
@@ -239,6 +241,28 @@ def test_legacy_table2_averages_amend_and_its_routing_over_the_leaking_folds_wit
     assert "No leaking experiment with AMEND" in legacy_table2_markdown(
         legacy_folds(only_ewta), only_ewta
     )
+
+
+def test_protocols_table_puts_the_paper_legacy_and_this_run_side_by_side():
+    def run(per_fold: dict) -> dict:
+        return {"summary": summarise(per_fold, "central"), "folds": per_fold}
+
+    leaking = {"eth": {"n_test": 100, "ewta": _block(3.0)}, "univ": PER_FOLD["univ"]}
+    legacy = legacy_folds({"legacy-central": run(leaking)})
+    this = summarise(AMEND_FOLDS, "backward", SETUP)
+    table = protocols_table(this, legacy).set_index(["method", "source"])
+    # EWTA's All FDE: (3 + 2) / 2 leaking, (1 + 2) / 2 here; the paper's 0.32
+    assert table.loc[("Traj++ EWTA", "legacy experiments, LEGACY (leaks)"), "all"] == "0.50/2.50"
+    assert table.loc[("Traj++ EWTA", "this run, leak-free"), "all"] == "0.50/1.50"
+    assert table.loc[("Traj++ EWTA", "paper"), "all"] == "0.18/0.32"
+    assert table.loc[("FEND", "paper"), "top1"] == "0.38/0.74"  # the published FEND
+    assert ("AMEND", "legacy experiments, LEGACY (leaks)") not in table.index  # none leaking
+    assert table.loc[("AMEND", "this run, leak-free"), "all"] == "0.50/0.50"
+    methods = list(dict.fromkeys(table.index.get_level_values("method")))
+    # Table I's order; the CVAE, CFTP and FEND from the paper alone
+    assert methods == ["Traj++ (CVAE)", "Traj++ EWTA", "Contrastive (CFTP)", "FEND", "AMEND"]
+    alone = protocols_markdown(protocols_table(this, legacy_folds({})))
+    assert "| Traj++ EWTA | this run, leak-free |" in alone and "legacy experiments" not in alone
 
 
 def test_a_method_missing_from_a_fold_has_no_fold_mean():
