@@ -88,8 +88,8 @@ def _runs(uri: str) -> list:
 
 @pytest.fixture(scope="module")
 def reproduced(project: dict) -> dict:
-    """The copy after ``dvc repro fold-split@hotel`` (fetch, then the hotel fold)."""
-    _check(_run([DVC, "repro", "fold-split@hotel"], project["root"], project["env"]))
+    """The copy after ``dvc repro fold-split@univ`` (fetch, then the univ fold)."""
+    _check(_run([DVC, "repro", "fold-split@univ"], project["root"], project["env"]))
     return project
 
 
@@ -98,7 +98,7 @@ def test_fold_split_outputs(reproduced: dict) -> None:
     root = reproduced["root"]
     raw = [p for p in (root / "data" / "raw").rglob("*") if p.is_file()]
     assert len(raw) == 24
-    out = root / "data" / "folds" / "hotel"
+    out = root / "data" / "folds" / "univ"
     for name in ("train.npz", "val.npz", "test.npz", "test_index.csv"):
         assert (out / name).is_file(), name
 
@@ -121,15 +121,15 @@ def test_fold_split_runs_are_tracked(reproduced: dict) -> None:
     parents = [r for r in runs if r.data.tags.get("amend.role") == "pipeline"]
     assert len(parents) == 1
     children = {r.info.run_name: r for r in runs if r is not parents[0]}
-    assert set(children) == {"fetch", "fold-split@hotel"}
+    assert set(children) == {"fetch", "fold-split@univ"}
     for child in children.values():
         assert child.data.tags["mlflow.parentRunId"] == parents[0].info.run_id
         assert child.info.status == "FINISHED"
-    split = children["fold-split@hotel"]
-    with np.load(reproduced["root"] / "data/folds/hotel/test.npz", allow_pickle=False) as test:
+    split = children["fold-split@univ"]
+    with np.load(reproduced["root"] / "data/folds/univ/test.npz", allow_pickle=False) as test:
         n_test = len(test["frame"])
     assert split.data.metrics["test.n_samples"] == n_test
-    assert split.data.tags["amend.fold"] == "hotel"
+    assert split.data.tags["amend.fold"] == "univ"
     assert split.data.params["data.radius_m"] == "3.0"
     assert children["fetch"].data.metrics["n_files"] == 24
 
@@ -138,9 +138,9 @@ def test_fold_split_runs_are_tracked(reproduced: dict) -> None:
 def test_a_second_repro_runs_nothing(reproduced: dict) -> None:
     root, env, uri = reproduced["root"], reproduced["env"], reproduced["uri"]
     before = len(_runs(uri))
-    again = _check(_run([DVC, "repro", "fold-split@hotel"], root, env))
+    again = _check(_run([DVC, "repro", "fold-split@univ"], root, env))
     assert "Running stage" not in again.stdout
-    status = _check(_run([DVC, "status", "--with-deps", "fold-split@hotel"], root, env))
+    status = _check(_run([DVC, "status", "--with-deps", "fold-split@univ"], root, env))
     assert "up to date" in status.stdout
     assert len(_runs(uri)) == before
 
@@ -155,21 +155,21 @@ def test_invalid_params_stop_the_stage_before_any_output(reproduced: dict) -> No
     params_path.write_text(yaml.safe_dump(params))
     before = len(_runs(uri))
     try:
-        out = root / "data" / "folds" / "hotel-invalid"
-        args = ["--fold", "hotel", "--raw", "data/raw", "--out", str(out)]
+        out = root / "data" / "folds" / "univ-invalid"
+        args = ["--fold", "univ", "--raw", "data/raw", "--out", str(out)]
         result = _run([str(VENV_BIN / "python"), "-m", "stages.fold_split", *args], root, env)
         assert result.returncode != 0
         assert "expert.alpha" in result.stderr
         assert not out.exists()
-        forced = _run([DVC, "repro", "-f", "-s", "fold-split@hotel"], root, env)
+        forced = _run([DVC, "repro", "-f", "-s", "fold-split@univ"], root, env)
         assert forced.returncode != 0
         assert "expert.alpha" in forced.stdout + forced.stderr
         assert len(_runs(uri)) == before  # refused before any MLflow run was opened
     finally:
         params_path.write_text(original)
         # `repro -f` removed the old outputs before running; put them back from the cache
-        _check(_run([DVC, "checkout", "fold-split@hotel"], root, env))
-    status = _check(_run([DVC, "status", "--with-deps", "fold-split@hotel"], root, env))
+        _check(_run([DVC, "checkout", "fold-split@univ"], root, env))
+    status = _check(_run([DVC, "status", "--with-deps", "fold-split@univ"], root, env))
     assert "up to date" in status.stdout
 
 
@@ -218,11 +218,12 @@ AMEND_STAGES = ("pretrain", "cluster", "experts", "rank", "router", "evaluate")
 
 @pytest.fixture(scope="module")
 def amend_run(reproduced: dict) -> dict:
-    """The whole DAG on hotel: one epoch per training, C = 2 (edits params: tests last)."""
+    """The whole DAG on univ, the fold of the smallest training split (13933 samples, a
+    third of the others'): one epoch per training, C = 2 (edits params: tests last)."""
     root, env = reproduced["root"], reproduced["env"]
     params = yaml.safe_load((root / "params.yaml").read_text())
-    params["folds"] = ["hotel"]
-    params["train"].update(max_steps=1, batch_size=1024)  # one epoch of 36 steps
+    params["folds"] = ["univ"]
+    params["train"].update(max_steps=1, batch_size=1024)  # one epoch of 14 steps
     params["cluster"].update(n_clusters=2, n_init=1)
     params["fend"].update(granularities=[2, 3], n_init=1, epochs=1, autoencoder_samples=512)
     params["fend"]["autoencoder_train"] = {"max_steps": 1, "batch_size": 256}
@@ -238,9 +239,9 @@ def test_pretrain_through_dvc(amend_run: dict) -> None:
     from amend.models.registry import load_backbone
 
     root, uri = amend_run["root"], amend_run["uri"]
-    assert "Running stage 'fold-split@hotel'" not in amend_run["stdout"]  # params unrelated
-    fold = json.loads((root / "metrics/folds/hotel/ewta.json").read_text())
-    with np.load(root / "data/folds/hotel/test.npz", allow_pickle=False) as test:
+    assert "Running stage 'fold-split@univ'" not in amend_run["stdout"]  # params unrelated
+    fold = json.loads((root / "metrics/folds/univ/ewta.json").read_text())
+    with np.load(root / "data/folds/univ/test.npz", allow_pickle=False) as test:
         assert fold["n_test"] == len(test["frame"])
     block = fold["ewta"]
     assert set(block) == {"all", "top1", "top3", "top5", "var97"}
@@ -250,12 +251,12 @@ def test_pretrain_through_dvc(amend_run: dict) -> None:
     assert summary["mean"]["ewta"] == summary["weighted"]["ewta"] == block  # one fold
     assert summary["protocol"] == {"derivative": "backward", "leaking": False}
     assert "Traj++ EWTA" in (root / "reports/table1.md").read_text()
-    assert len(pd.read_csv(root / "plots/pretrain/hotel.csv")) == 1
-    load_backbone(root / "models/pretrain/hotel.pt")  # state_dict + config, weights only
+    assert len(pd.read_csv(root / "plots/pretrain/univ.csv")) == 1
+    load_backbone(root / "models/pretrain/univ.pt")  # state_dict + config, weights only
 
     runs = {r.info.run_name: r for r in _runs(uri)}
     client = MlflowClient(tracking_uri=uri)
-    pretrain = runs["pretrain@hotel"]
+    pretrain = runs["pretrain@univ"]
     assert [m.step for m in client.get_metric_history(pretrain.info.run_id, "val_fde")] == [1]
     assert pretrain.data.params["train.max_steps"] == "1"
 
@@ -268,22 +269,22 @@ def test_baselines_through_dvc(amend_run: dict) -> None:
     from amend.models.registry import BACKBONES, load_backbone
 
     root, uri = amend_run["root"], amend_run["uri"]
-    ewta = json.loads((root / "metrics/folds/hotel/ewta.json").read_text())
+    ewta = json.loads((root / "metrics/folds/univ/ewta.json").read_text())
     for method in amend_run["params"]["baselines"]["methods"]:
-        assert f"Running stage 'baseline@hotel-{method}'" in amend_run["stdout"]
-        fold = json.loads((root / f"metrics/folds/hotel/{method}.json").read_text())
+        assert f"Running stage 'baseline@univ-{method}'" in amend_run["stdout"]
+        fold = json.loads((root / f"metrics/folds/univ/{method}.json").read_text())
         assert set(fold) == {"n_test", method} and fold["n_test"] == ewta["n_test"]
         assert set(fold[method]) == set(ewta["ewta"])
-        assert len(pd.read_csv(root / f"plots/baseline/hotel/{method}.csv")) == 1
-        model = load_backbone(root / f"models/baseline/hotel/{method}.pt")
+        assert len(pd.read_csv(root / f"plots/baseline/univ/{method}.csv")) == 1
+        model = load_backbone(root / f"models/baseline/univ/{method}.pt")
         assert type(model) is BACKBONES[BASELINE_BACKBONES[method]]
         summary = json.loads((root / "metrics/summary.json").read_text())
         assert summary["mean"][method] == fold[method]  # one fold
-        run = {r.info.run_name: r for r in _runs(uri)}[f"baseline@hotel/{method}"]
+        run = {r.info.run_name: r for r in _runs(uri)}[f"baseline@univ/{method}"]
         assert run.data.params["backbone.name"] == BASELINE_BACKBONES[method]
         assert run.data.tags["amend.part"] == method
     table = pd.read_csv(root / "reports/table1.csv")
-    assert "Contrastive (CFTP)" in set(table.loc[table["scope"] == "hotel", "method"])
+    assert "Contrastive (CFTP)" in set(table.loc[table["scope"] == "univ", "method"])
 
 
 @pytest.mark.slow
@@ -292,24 +293,24 @@ def test_fend_stages_through_dvc(amend_run: dict) -> None:
 
     root, uri = amend_run["root"], amend_run["uri"]
     for stage in ("fend-autoencoder", "fend-classes", "fend"):
-        assert f"Running stage '{stage}@hotel'" in amend_run["stdout"], stage
-    with np.load(root / "models/fend/hotel/classes.npz", allow_pickle=False) as classes:
+        assert f"Running stage '{stage}@univ'" in amend_run["stdout"], stage
+    with np.load(root / "models/fend/univ/classes.npz", allow_pickle=False) as classes:
         labels = classes["train_labels"]
-    with np.load(root / "data/folds/hotel/train.npz", allow_pickle=False) as train:
+    with np.load(root / "data/folds/univ/train.npz", allow_pickle=False) as train:
         assert labels.shape == (len(train["first"]), 2)
     assert labels[:, 0].max() == 1 and labels[:, 1].max() == 2  # granularities 2 and 3
-    sizes = json.loads((root / "metrics/fend/hotel.json").read_text())
+    sizes = json.loads((root / "metrics/fend/univ.json").read_text())
     assert sizes["classes2"]["min_size"] + sizes["classes2"]["max_size"] == len(labels)
-    fold = json.loads((root / "metrics/folds/hotel/fend.json").read_text())
+    fold = json.loads((root / "metrics/folds/univ/fend.json").read_text())
     assert set(fold) == {"n_test", "fend"}
-    assert len(pd.read_csv(root / "plots/fend/hotel/autoencoder.csv")) == 1
+    assert len(pd.read_csv(root / "plots/fend/univ/autoencoder.csv")) == 1
     table = pd.read_csv(root / "reports/table1.csv")
-    assert "FEND (re-implemented)" in set(table.loc[table["scope"] == "hotel", "method"])
+    assert "FEND (re-implemented)" in set(table.loc[table["scope"] == "univ", "method"])
     runs = {r.info.run_name: r for r in _runs(uri)}
-    for name in ("fend-autoencoder@hotel", "fend-classes@hotel", "fend@hotel"):
+    for name in ("fend-autoencoder@univ", "fend-classes@univ", "fend@univ"):
         assert runs[name].info.status == "FINISHED", name
-    assert runs["fend@hotel"].data.params["train.lr"] == "0.003"  # FEND's own schedule
-    assert runs["fend-autoencoder@hotel"].data.params["fend.autoencoder_samples"] == "512"
+    assert runs["fend@univ"].data.params["train.lr"] == "0.003"  # FEND's own schedule
+    assert runs["fend-autoencoder@univ"].data.params["fend.autoencoder_samples"] == "512"
 
 
 @pytest.mark.slow
@@ -318,27 +319,27 @@ def test_amend_stages_through_dvc(amend_run: dict) -> None:
 
     root = amend_run["root"]
     for stage in AMEND_STAGES:
-        assert f"Running stage '{stage}@hotel'" in amend_run["stdout"], stage
-    with np.load(root / "models/cluster/hotel.npz", allow_pickle=False) as clusters:
+        assert f"Running stage '{stage}@univ'" in amend_run["stdout"], stage
+    with np.load(root / "models/cluster/univ.npz", allow_pickle=False) as clusters:
         assert clusters["centroids"].shape == (2, 64)  # basis latent
         assert clusters["latent_centroids"].shape == (2, 64)
         train_labels = clusters["train_labels"]
-    cluster = json.loads((root / "metrics/cluster/hotel.json").read_text())
+    cluster = json.loads((root / "metrics/cluster/univ.json").read_text())
     assert sum(cluster["train_size"].values()) == len(train_labels)
-    assert {p.name for p in (root / "plots/cluster/hotel").iterdir()} == {
+    assert {p.name for p in (root / "plots/cluster/univ").iterdir()} == {
         "latent_projection.png",
         "mean_future.png",
     }
-    assert sorted(p.name for p in (root / "models/experts/hotel").iterdir()) == [
+    assert sorted(p.name for p in (root / "models/experts/univ").iterdir()) == [
         "expert0.pt",
         "expert1.pt",
     ]
-    rank = json.loads((root / "metrics/rank/hotel.json").read_text())
+    rank = json.loads((root / "metrics/rank/univ.json").read_text())
     assert sum(rank["train"]["c_best_share"].values()) == pytest.approx(1.0)
-    router = json.loads((root / "metrics/router/hotel.json").read_text())
+    router = json.loads((root / "metrics/router/univ.json").read_text())
     assert 0 <= router["val_accuracy"] <= 1
 
-    fold = json.loads((root / "metrics/folds/hotel/amend.json").read_text())
+    fold = json.loads((root / "metrics/folds/univ/amend.json").read_text())
     methods = {"amend", "amend_router", "amend_cluster", "amend_random", "amend_oracle"}
     assert methods < set(fold)
     assert fold["amend"] == fold["amend_router"]  # route.method: router
@@ -347,9 +348,11 @@ def test_amend_stages_through_dvc(amend_run: dict) -> None:
     accuracy = fold["routing_accuracy"]
     assert set(accuracy) == {"router", "cluster", "random"}
     assert all(0 <= v[m] <= 1 for v in accuracy.values() for m in ("ade", "fde"))
-    val = json.loads((root / "metrics/val/hotel.json").read_text())
-    assert {"amend", "amend_oracle", "ewta"} < set(val) and val["n_val"] > fold["n_test"]
-    matrix = pd.read_csv(root / "reports/expert_cluster/hotel.csv")
+    val = json.loads((root / "metrics/val/univ.json").read_text())
+    with np.load(root / "data/folds/univ/val.npz", allow_pickle=False) as split:
+        n_val = len(split["frame"])
+    assert {"amend", "amend_oracle", "ewta"} < set(val) and val["n_val"] == n_val
+    matrix = pd.read_csv(root / "reports/expert_cluster/univ.csv")
     assert len(matrix) == 4 and matrix["n"].sum() == 2 * fold["n_test"]
 
     summary = json.loads((root / "metrics/summary.json").read_text())
@@ -386,34 +389,34 @@ def test_prune_deletes_the_fold_results_of_another_setup(amend_run: dict, tmp_pa
         return copy
 
     assert prune(workspace("same", {})) == []
-    # FEND's classes change: fend-classes@hotel is stale, and fend@hotel downstream of it
+    # FEND's classes change: fend-classes@univ is stale, and fend@univ downstream of it
     fend = workspace("fend", {"fend": {"granularities": [2, 4]}})
     assert prune(fend) == [
-        "metrics/folds/hotel/fend.json",
-        "metrics/folds/hotel/fend.npz",
-        "plots/fend/hotel/fend.csv",
+        "metrics/folds/univ/fend.json",
+        "metrics/folds/univ/fend.npz",
+        "plots/fend/univ/fend.csv",
     ]
-    assert (fend / "metrics/folds/hotel/ewta.json").is_file()
-    assert (fend / "plots/fend/hotel/autoencoder.csv").is_file()
-    assert not (fend / "metrics/folds/hotel/fend.json").exists()
+    assert (fend / "metrics/folds/univ/ewta.json").is_file()
+    assert (fend / "plots/fend/univ/autoencoder.csv").is_file()
+    assert not (fend / "metrics/folds/univ/fend.json").exists()
     # the experts' α changes: their learning-curve folder and Fig. 2's matrix go with
     # AMEND's results
     alpha = workspace("alpha", {"expert": {"alpha": 0.25}})
     deleted = prune(alpha)
     gone = {
-        "metrics/folds/hotel/amend.json",
-        "plots/experts/hotel",
-        "reports/expert_cluster/hotel.csv",
+        "metrics/folds/univ/amend.json",
+        "plots/experts/univ",
+        "reports/expert_cluster/univ.csv",
     }
     assert gone <= set(deleted)
-    assert "metrics/folds/hotel/ewta.json" not in deleted
-    assert not (alpha / "plots/experts/hotel").exists()
-    assert (alpha / "plots/pretrain/hotel.csv").is_file()
-    # the legacy protocol: every hotel result is of the leak-free split, so none is kept
+    assert "metrics/folds/univ/ewta.json" not in deleted
+    assert not (alpha / "plots/experts/univ").exists()
+    assert (alpha / "plots/pretrain/univ.csv").is_file()
+    # the legacy protocol: every univ result is of the leak-free split, so none is kept
     legacy = workspace("legacy", {"data": {"derivative": "central"}})
-    with pytest.raises(ValueError, match="every metrics file of fold 'hotel'"):
+    with pytest.raises(ValueError, match="every metrics file of fold 'univ'"):
         prune(legacy)
-    assert (legacy / "metrics/folds/hotel/ewta.json").is_file()  # nothing deleted
+    assert (legacy / "metrics/folds/univ/ewta.json").is_file()  # nothing deleted
 
 
 @pytest.mark.slow
@@ -423,8 +426,8 @@ def test_every_metrics_file_has_its_per_sample_errors_and_intervals(amend_run: d
     from amend.io import load_errors
 
     root = amend_run["root"]
-    folder = root / "metrics/folds/hotel"
-    with np.load(root / "data/folds/hotel/test.npz", allow_pickle=False) as test:
+    folder = root / "metrics/folds/univ"
+    with np.load(root / "data/folds/univ/test.npz", allow_pickle=False) as test:
         test_difficulty = test["difficulty"]
     assert {p.stem for p in folder.glob("*.npz")} == {p.stem for p in folder.glob("*.json")}
     for path in folder.glob("*.json"):
@@ -437,8 +440,8 @@ def test_every_metrics_file_has_its_per_sample_errors_and_intervals(amend_run: d
             assert metrics[method]["all"]["ade"] == pytest.approx(ade.mean().item(), rel=1e-5)
             assert metrics[method]["all"]["fde"] == pytest.approx(fde.mean().item(), rel=1e-5)
     intervals = (root / "reports/intervals.md").read_text()
-    assert "| hotel | AMEND − Traj++ EWTA |" in intervals
-    assert "| hotel | Contrastive (CFTP) |" in intervals
+    assert "| univ | AMEND − Traj++ EWTA |" in intervals
+    assert "| univ | Contrastive (CFTP) |" in intervals
     timings = (root / "reports/timings.md").read_text()
     for stage in ("pretrain", "experts", "router", "AMEND part", "fend", "baseline@contrastive"):
         assert f"| {stage} | " in timings, stage
@@ -448,16 +451,16 @@ def test_every_metrics_file_has_its_per_sample_errors_and_intervals(amend_run: d
 def test_amend_stages_are_tracked(amend_run: dict) -> None:
     root, uri = amend_run["root"], amend_run["uri"]
     runs = {r.info.run_name: r for r in _runs(uri)}
-    for name in ("cluster@hotel", "rank@hotel", "router@hotel", "evaluate@hotel", "report"):
+    for name in ("cluster@univ", "rank@univ", "router@univ", "evaluate@univ", "report"):
         assert runs[name].info.status == "FINISHED", name
     client = MlflowClient(tracking_uri=uri)
     for c in range(2):
-        expert = runs[f"experts@hotel/expert{c}"]
+        expert = runs[f"experts@univ/expert{c}"]
         assert expert.data.tags["amend.part"] == f"expert{c}"
         assert expert.data.params["expert"] == str(c)
         assert len(client.get_metric_history(expert.info.run_id, "val_fde")) == 1
     assert "plots/latent_projection.png" in {
-        a.path for a in client.list_artifacts(runs["cluster@hotel"].info.run_id, "plots")
+        a.path for a in client.list_artifacts(runs["cluster@univ"].info.run_id, "plots")
     }
     parent = client.get_run(runs["report"].data.tags["mlflow.parentRunId"])
     assert parent.data.tags["amend.role"] == "pipeline"
@@ -479,12 +482,12 @@ def _changed(root: Path, env: dict[str, str]) -> set[str]:
 @pytest.mark.parametrize(
     ("key", "value", "stages"),
     [
-        ("expert.alpha", 1.0, {"experts@hotel"}),
-        ("route.method", "cluster", {"evaluate@hotel"}),
-        ("cluster.n_clusters", 3, {f"{s}@hotel" for s in AMEND_STAGES[1:]}),
-        ("cluster.basis", "trajectory", {"cluster@hotel"}),
-        ("fend.granularities", [2, 4], {"fend-classes@hotel"}),  # the autoencoder stays
-        ("fend.epochs", 2, {"fend@hotel"}),
+        ("expert.alpha", 1.0, {"experts@univ"}),
+        ("route.method", "cluster", {"evaluate@univ"}),
+        ("cluster.n_clusters", 3, {f"{s}@univ" for s in AMEND_STAGES[1:]}),
+        ("cluster.basis", "trajectory", {"cluster@univ"}),
+        ("fend.granularities", [2, 4], {"fend-classes@univ"}),  # the autoencoder stays
+        ("fend.epochs", 2, {"fend@univ"}),
     ],
 )
 def test_a_param_change_reruns_only_its_stages(amend_run, key, value, stages) -> None:
