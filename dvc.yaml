@@ -46,6 +46,7 @@ stages:
         - stages/pretrain.py
         - stages/common.py
         - amend/config.py
+        - amend/pipeline.py
         - amend/data/batches.py
         - amend/models
         - amend/losses.py
@@ -85,7 +86,7 @@ stages:
       - stages/baseline.py
       - stages/common.py
       - amend/config.py
-      - stages/pretrain.py
+      - amend/pipeline.py
       - amend/data/batches.py
       - amend/models
       - amend/losses.py
@@ -183,7 +184,7 @@ stages:
         - stages/fend.py
         - stages/common.py
         - amend/config.py
-        - stages/pretrain.py
+        - amend/pipeline.py
         - amend/data/batches.py
         - amend/models
         - amend/losses.py
@@ -358,7 +359,7 @@ stages:
         --pretrained models/pretrain/${item}.pt --clusters models/cluster/${item}.npz
         --experts models/experts/${item} --router models/router/${item}.pt
         --metrics metrics/folds/${item}/amend.json --val_metrics metrics/val/${item}.json
-        --errors metrics/folds/${item}/amend.npz --matrix reports/expert_cluster/${item}.csv
+        --errors metrics/folds/${item}/amend.npz --matrix metrics/expert_cluster/${item}.csv
       deps:
         - data/folds/${item}
         - models/pretrain/${item}.pt
@@ -385,7 +386,7 @@ stages:
         - metrics/val/${item}.json:
             cache: false
       outs:
-        - reports/expert_cluster/${item}.csv:
+        - metrics/expert_cluster/${item}.csv:
             cache: false
         - metrics/folds/${item}/amend.npz:
             cache: false
@@ -395,18 +396,20 @@ stages:
     # was restored from DVC's run cache.
     always_changed: true
     cmd: >-
-      python -m stages.report --folds metrics/folds --matrices reports/expert_cluster
-      --experiments reports/experiments --plots plots --summary metrics/summary.json
+      python -m stages.report --folds metrics/folds --matrices metrics/expert_cluster
+      --experiments experiments --plots plots --summary metrics/summary.json
       --reports reports
     deps:
       - metrics/folds
-      - reports/expert_cluster
-      - reports/experiments
+      - metrics/expert_cluster
+      - experiments
       - plots
       - stages/report.py
       - stages/common.py
       - amend/config.py
-      - amend/report.py
+      - amend/report
+      - amend/records.py
+      - amend/moe/ranking.py
       - amend/figures.py
       - amend/io.py
     params:
@@ -420,35 +423,6 @@ stages:
       - metrics/summary.json:
           cache: false
     outs:
-      - reports/table1.md:
-          cache: false
-      - reports/table1.csv:
-          cache: false
-      - reports/table1_legacy.md:
-          cache: false
-      - reports/protocols.md:
-          cache: false
-      - reports/table2.md:
-          cache: false
-      - reports/table2_legacy.md:
-          cache: false
-      - reports/table3.md:
-          cache: false
-      - reports/table3_legacy.md:
-          cache: false
-      - reports/fig2_radar.png:
-          cache: false
-      - reports/fig2_radar_legacy.png:
-          cache: false
-      - reports/sweeps.md:
-          cache: false
-      - reports/sweeps.png:
-          cache: false
-      - reports/seeds.md:
-          cache: false
-      - reports/intervals.md:
-          cache: false
-      - reports/intervals_legacy.md:
-          cache: false
-      - reports/timings.md:
+      # every page and figure of amend.report.pages, and table1.csv
+      - reports:
           cache: false

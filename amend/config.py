@@ -13,11 +13,13 @@ from typing import Literal
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
+from amend.errors import InputError
+
 FOLDS = ("eth", "hotel", "univ", "zara1", "zara2")
 Fold = Literal["eth", "hotel", "univ", "zara1", "zara2"]
 
 
-class ConfigError(ValueError):
+class ConfigError(InputError):
     """``params.yaml`` (or an override of it) is not a valid configuration."""
 
 

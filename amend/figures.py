@@ -65,7 +65,8 @@ def expert_radar(fde: np.ndarray, title: str) -> Figure:
 def sweep_figure(panels: dict[str, list[pd.DataFrame]], columns: tuple[str, ...]) -> Figure:
     """Test minFDE against each swept parameter: a panel per parameter, a line per column.
 
-    panels: {parameter: its sweeps (``report.sweep_groups``)}; a panel without one says so.
+    panels: {parameter: its sweeps (``report.studies.sweep_panels``)}; a panel without one
+    says so.
     """
     figure, axes = plt.subplots(1, len(panels), figsize=(5 * len(panels), 4), squeeze=False)
     for ax, (key, groups) in zip(axes[0], panels.items(), strict=True):
@@ -78,7 +79,14 @@ def sweep_figure(panels: dict[str, list[pd.DataFrame]], columns: tuple[str, ...]
         if groups:  # below the panel, clear of the lines
             ax.legend(fontsize="small", loc="upper center", bbox_to_anchor=(0.5, -0.15), ncols=2)
         else:
-            ax.text(0.5, 0.5, "no sweep archived", ha="center", transform=ax.transAxes)
+            ax.text(0.5, 0.5, "no sweep recorded", ha="center", transform=ax.transAxes)
+    return figure
+
+
+def placeholder(text: str) -> Figure:
+    """A figure that says why there is none."""
+    figure = plt.figure(figsize=(5, 1))
+    figure.text(0.5, 0.5, text, ha="center")
     return figure
 
 

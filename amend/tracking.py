@@ -1,7 +1,7 @@
 """MLflow bookkeeping: one parent run per pipeline execution, one child per stage.
 
 DVC metrics files are the source of truth; MLflow mirrors them for browsing and for
-comparing sweeps. Only stages call this module.
+comparing sweeps. Only stages (and ``amend.pipeline``, which they share) call this module.
 """
 
 from __future__ import annotations
@@ -10,10 +10,14 @@ import fcntl
 import os
 import signal
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from amend.train import Epoch
 
 PIPELINE_TAG = "amend.pipeline"  # on the parent and on every child
 ROLE_TAG = "amend.role"  # "pipeline" on the parent, "stage" on children
@@ -129,6 +133,20 @@ def stage_run(
         signal.signal(signal.SIGTERM, previous)
 
 
+def log_epoch(epoch: Epoch) -> dict[str, float]:
+    """One epoch to the active MLflow run (step = epoch); its row of the learning curve."""
+    import mlflow
+
+    row = epoch.row()
+    mlflow.log_metrics({k: v for k, v in row.items() if k != "epoch"}, step=epoch.epoch)
+    return row
+
+
+def epoch_logger(curve: list[dict[str, float]]) -> Callable[[Epoch], None]:
+    """``fit``'s callback: each epoch logged as it ends (``log_epoch``) and added to ``curve``."""
+    return lambda epoch: curve.append(log_epoch(epoch))
+
+
 def log_to_parent(tracking: Tracking, params: dict[str, object], metrics: dict[str, float]) -> None:
     """Every parameter and the summary metrics on the parent run, for comparing sweeps."""
     from mlflow.entities import Metric, Param
@@ -139,3 +157,15 @@ def log_to_parent(tracking: Tracking, params: dict[str, object], metrics: dict[s
     new = [Param(k, str(v)) for k, v in params.items() if k not in logged]
     now = int(time.time() * 1000)
     client.log_batch(run_id, metrics=[Metric(k, v, now, 0) for k, v in metrics.items()], params=new)
+
+
+def flat_metrics(payload: dict, prefix: str = "") -> dict[str, float]:
+    """Nested metrics ``{"ewta": {"all": {"ade": x}}}`` as ``{"ewta.all.ade": x}``."""
+    flat: dict[str, float] = {}
+    for key, value in payload.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, dict):
+            flat.update(flat_metrics(value, f"{name}."))
+        else:
+            flat[name] = float(value)
+    return flat

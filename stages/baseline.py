@@ -4,8 +4,8 @@ as the backbone is, its metrics under the method's name."""
 from amend.config import BASELINE_BACKBONES, BackboneConfig, train_with
 from amend.data.batches import load_fold
 from amend.models.registry import build_backbone
-from stages.common import CHECKPOINTS, parse_args, seed_everything
-from stages.pretrain import train_and_test
+from amend.pipeline import BackboneOutputs, train_and_test
+from stages.common import CHECKPOINTS, parse_args, seed_everything, tracking
 
 if __name__ == "__main__":
     args, params = parse_args(
@@ -18,14 +18,16 @@ if __name__ == "__main__":
     train_cfg = train_with(params.train, params.baselines.train[args.method])
     splits = load_fold(args.data)
     train_and_test(
-        args,
-        params,
         model,
         backbone,
         train_cfg,
         splits,
-        "baseline",
-        args.method,
-        args.method,
+        BackboneOutputs(args.model, args.metrics, args.errors, args.plots),
+        params,
+        context=tracking(params),
+        stage="baseline",
+        fold=args.fold,
+        method=args.method,
+        part=args.method,
         checkpoints=CHECKPOINTS,
     )

@@ -16,8 +16,7 @@ from amend.moe.clustering import (
     latent_centroids,
     nearest,
 )
-from amend.report import flat_metrics
-from amend.tracking import stage_run
+from amend.tracking import flat_metrics, stage_run
 from stages.common import parse_args, seed_everything, tracking
 
 SPLITS = ("train", "val", "test")

@@ -1,4 +1,4 @@
-"""What every stage does the same way: logging, params, seeding, MLflow context.
+"""What every stage does the same way: logging, errors, params, seeding, MLflow context.
 
 This is the only place that reads environment variables: ``DVC_ROOT``,
 ``DVC_EXP_NAME``, ``MLFLOW_TRACKING_URI`` and ``AMEND_DATA_MIRROR``.
@@ -12,27 +12,38 @@ import json
 import logging
 import os
 import subprocess
-from collections.abc import Callable
+import sys
 from pathlib import Path
-from typing import TYPE_CHECKING
+from types import TracebackType
 
 os.environ.setdefault("MLFLOW_DISABLE_TELEMETRY", "true")
 os.environ.setdefault("DVC_NO_ANALYTICS", "true")
 
 from amend.config import Params, load_params  # noqa: E402
+from amend.errors import InputError  # noqa: E402
 from amend.tracking import Tracking, default_uri  # noqa: E402
-
-if TYPE_CHECKING:
-    from amend.train import Epoch
 
 PARAMS = Path("params.yaml")
 CHECKPOINTS = Path("checkpoints")  # resumable training states (amend.train), not in git
 THREADS = 2  # benchmarks/train_speed.py: 2 threads beat 1 on the 2-core machine
 
 
+def _excepthook(
+    kind: type[BaseException], error: BaseException, traceback: TracebackType | None
+) -> None:
+    """``sys.excepthook``: an input error (a params.yaml key, a data file) as the one line
+    that names it, for the user to fix; anything else is a bug and keeps its traceback."""
+    if isinstance(error, InputError):
+        print(f"error: {error}", file=sys.stderr)
+    else:
+        sys.__excepthook__(kind, error, traceback)
+
+
 def parse_args(description: str, *arguments: str) -> tuple[argparse.Namespace, Params]:
     """Parse ``--name value`` arguments (paths as Path, ``--fold`` and ``--method`` as
-    str, each checked against params.yaml); load params."""
+    str, each checked against params.yaml); load params. From here on an uncaught
+    ``InputError`` ends the stage with its message alone (exit status 1)."""
+    sys.excepthook = _excepthook
     logging.basicConfig(level=logging.INFO, format="%(levelname)s %(name)s: %(message)s")
     parser = argparse.ArgumentParser(description=description)
     for argument in arguments:
@@ -41,10 +52,10 @@ def parse_args(description: str, *arguments: str) -> tuple[argparse.Namespace, P
     args = parser.parse_args()
     params = load_params(PARAMS)
     if getattr(args, "fold", None) is not None and args.fold not in params.folds:
-        raise SystemExit(f"--fold {args.fold}: not in params.yaml folds {params.folds}")
+        raise InputError(f"--fold {args.fold}: not in params.yaml folds {params.folds}")
     methods = params.baselines.methods
     if getattr(args, "method", None) is not None and args.method not in methods:
-        raise SystemExit(f"--method {args.method}: not in params.yaml baselines.methods {methods}")
+        raise InputError(f"--method {args.method}: not in params.yaml baselines.methods {methods}")
     return args, params
 
 
@@ -72,20 +83,6 @@ def tracking(params: Params) -> Tracking:
         pipeline="-".join(filter(None, (experiment_name, commit[:7], digest[:8]))),
         tags={"mlflow.source.git.commit": commit, "amend.dvc_exp": experiment_name},
     )
-
-
-def log_epoch(epoch: Epoch) -> dict[str, float]:
-    """One epoch to the active MLflow run (step = epoch); its row of the learning curve."""
-    import mlflow
-
-    row = epoch.row()
-    mlflow.log_metrics({k: v for k, v in row.items() if k != "epoch"}, step=epoch.epoch)
-    return row
-
-
-def epoch_logger(curve: list[dict[str, float]]) -> Callable[[Epoch], None]:
-    """``fit``'s callback: each epoch logged as it ends (``log_epoch``) and added to ``curve``."""
-    return lambda epoch: curve.append(log_epoch(epoch))
 
 
 def seed_everything(seed: int) -> None:

@@ -12,8 +12,7 @@ from amend.moe.evaluation import evaluate_amend, selections
 from amend.moe.experts import load_experts
 from amend.moe.ranking import errors_by_cluster
 from amend.moe.router import load_router
-from amend.report import flat_metrics
-from amend.tracking import stage_run
+from amend.tracking import flat_metrics, stage_run
 from amend.train import evaluate
 from stages.common import parse_args, seed_everything, tracking
 

@@ -10,9 +10,8 @@ from amend.config import flatten
 from amend.data.batches import load_split
 from amend.io import load_arrays, load_checkpoint, save_checkpoint, write_csv, write_json
 from amend.moe.experts import expert_path, train_experts
-from amend.report import flat_metrics
-from amend.tracking import stage_run
-from stages.common import CHECKPOINTS, log_epoch, parse_args, seed_everything, tracking
+from amend.tracking import flat_metrics, log_epoch, stage_run
+from stages.common import CHECKPOINTS, parse_args, seed_everything, tracking
 
 if __name__ == "__main__":
     args, params = parse_args(

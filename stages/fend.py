@@ -8,11 +8,12 @@ import torch
 
 from amend.config import BackboneConfig, train_with
 from amend.data.batches import load_fold
+from amend.errors import InputError
 from amend.io import load_arrays
 from amend.models.fend import n_schedule
 from amend.models.registry import build_backbone
-from stages.common import parse_args, seed_everything
-from stages.pretrain import train_and_test
+from amend.pipeline import BackboneOutputs, train_and_test
+from stages.common import parse_args, seed_everything, tracking
 
 if __name__ == "__main__":
     args, params = parse_args(
@@ -24,20 +25,22 @@ if __name__ == "__main__":
     train, val, test = load_fold(args.data)
     labels = torch.from_numpy(load_arrays(args.classes)["train_labels"]).long()
     if len(labels) != len(train):
-        raise SystemExit(f"{args.classes}: {len(labels)} labels for {len(train)} training samples")
+        raise InputError(f"{args.classes}: {len(labels)} labels for {len(train)} training samples")
     train = dataclasses.replace(train, label=labels)  # (N, granularities)
     train_cfg = train_with(params.train, params.fend.train)
     steps = params.fend.epochs * (len(train) // train_cfg.batch_size)
     train_cfg = train_cfg.model_copy(update={"max_steps": steps})  # fend.epochs whole epochs
     train_and_test(
-        args,
-        params,
         model,
         backbone,
         train_cfg,
         (train, val, test),
-        "fend",
-        "fend",
+        BackboneOutputs(args.model, args.metrics, args.errors, args.plots),
+        params,
+        context=tracking(params),
+        stage="fend",
+        fold=args.fold,
+        method="fend",
         logged={"fend.epochs": params.fend.epochs, "fend.granularities": params.fend.granularities},
         n_schedule=partial(n_schedule, n_hypotheses=backbone.n_hypotheses),
         epoch_start=lambda epoch: model.start_epoch(epoch, train, train_cfg.eval_batch_size),

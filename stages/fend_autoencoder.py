@@ -10,9 +10,9 @@ from amend.config import train_with
 from amend.data.batches import load_split
 from amend.io import save_checkpoint, write_csv
 from amend.models.fend import TrajectoryAutoencoder
-from amend.tracking import stage_run
+from amend.tracking import epoch_logger, stage_run
 from amend.train import fit, loss_validation
-from stages.common import CHECKPOINTS, epoch_logger, parse_args, seed_everything, tracking
+from stages.common import CHECKPOINTS, parse_args, seed_everything, tracking
 
 if __name__ == "__main__":
     args, params = parse_args(__doc__, "fold", "data", "model", "plots")

@@ -8,8 +8,7 @@ from amend.data.batches import load_split
 from amend.io import load_arrays, save_arrays, write_json
 from amend.moe.experts import load_experts
 from amend.moe.ranking import best_expert, expert_errors
-from amend.report import flat_metrics
-from amend.tracking import stage_run
+from amend.tracking import flat_metrics, stage_run
 from stages.common import parse_args, seed_everything, tracking
 
 SPLITS = ("train", "val")

@@ -11,10 +11,9 @@ from amend.data.batches import load_split
 from amend.io import load_arrays, save_checkpoint, write_csv, write_json
 from amend.models.registry import load_backbone
 from amend.moe.router import Router, accuracy_validation
-from amend.report import flat_metrics
-from amend.tracking import stage_run
+from amend.tracking import epoch_logger, flat_metrics, stage_run
 from amend.train import fit
-from stages.common import CHECKPOINTS, epoch_logger, parse_args, seed_everything, tracking
+from stages.common import CHECKPOINTS, parse_args, seed_everything, tracking
 
 if __name__ == "__main__":
     args, params = parse_args(

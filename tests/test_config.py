@@ -16,6 +16,7 @@ from amend.config import (
     parse_params,
     train_with,
 )
+from amend.errors import InputError
 
 
 def test_repo_params_yaml_loads_with_the_documented_values(repo: Path) -> None:
@@ -71,6 +72,12 @@ def test_every_bad_key_is_reported_at_once() -> None:
         parse_params({"expert": {"alhpa": 0.3}, "cluster": {"n_clusters": 0}})
     assert "expert.alhpa" in str(error.value)
     assert "cluster.n_clusters" in str(error.value)
+
+
+def test_a_config_error_is_an_input_error() -> None:
+    # stages print an InputError as its message alone (tests/test_stage_errors.py)
+    with pytest.raises(InputError):
+        parse_params({"expert": {"alpha": 2.0}})
 
 
 @pytest.mark.parametrize(

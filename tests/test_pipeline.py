@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import ast
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -23,7 +24,7 @@ from mlflow.tracking import MlflowClient  # noqa: E402
 VENV_BIN = Path(sys.executable).parent
 DVC = str(VENV_BIN / "dvc")
 COPIED = ["amend", "stages", "dvc.yaml", "params.yaml", ".dvcignore", ".gitignore"]
-COPIED_IF_PRESENT = [".dvc/config", "data/.gitignore", "reports/experiments"]
+COPIED_IF_PRESENT = [".dvc/config", "data/.gitignore", "experiments"]
 IGNORED = shutil.ignore_patterns("__pycache__", "*.pyc", "*.egg-info")
 
 
@@ -78,6 +79,11 @@ def project(tmp_path_factory: pytest.TempPathFactory, repo: Path, mirror: Path) 
     _check(_run([*git, "add", "-A"], copy, env))
     _check(_run([*git, "commit", "-q", "-m", "copy"], copy, env))
     return {"root": copy, "env": env, "uri": env["MLFLOW_TRACKING_URI"]}
+
+
+def _page(path: Path) -> str:
+    """A report page with its table cells' padding removed: ``| a | b |``."""
+    return re.sub(r" *\| *", " | ", path.read_text())
 
 
 def _runs(uri: str) -> list:
@@ -192,6 +198,9 @@ def _covered(path: str, deps: list[str]) -> bool:
 REQUIRED_DEPS = {
     "amend.io": ["amend/io.py"],  # writes the outputs (e.g. compressed .npz)
     "stages.common": ["stages/common.py", "amend/config.py"],  # seeding, threads, params
+    # trains, tests and writes the backbone stages' outputs (the learning curves' rows are
+    # amend.train's Epoch.row; amend.tracking only logs them to MLflow)
+    "amend.pipeline": ["amend/pipeline.py", "amend/io.py"],
 }
 
 
@@ -283,8 +292,10 @@ def test_baselines_through_dvc(amend_run: dict) -> None:
         run = {r.info.run_name: r for r in _runs(uri)}[f"baseline@univ/{method}"]
         assert run.data.params["backbone.name"] == BASELINE_BACKBONES[method]
         assert run.data.tags["amend.part"] == method
-    table = pd.read_csv(root / "reports/table1.csv")
-    assert "Contrastive (CFTP)" in set(table.loc[table["scope"] == "univ", "method"])
+    table = pd.read_csv(root / "reports/table1.csv")  # long format: a number per cell
+    univ = table[(table["scope"] == "univ") & (table["protocol"] == "leak-free")]
+    contrastive = univ[(univ["method"] == "contrastive") & (univ["column"] == "all")].iloc[0]
+    assert contrastive["fde"] == pytest.approx(fold["contrastive"]["all"]["fde"])
 
 
 @pytest.mark.slow
@@ -305,7 +316,8 @@ def test_fend_stages_through_dvc(amend_run: dict) -> None:
     assert set(fold) == {"n_test", "fend"}
     assert len(pd.read_csv(root / "plots/fend/univ/autoencoder.csv")) == 1
     table = pd.read_csv(root / "reports/table1.csv")
-    assert "FEND (re-implemented)" in set(table.loc[table["scope"] == "univ", "method"])
+    assert "fend" in set(table.loc[table["scope"] == "univ", "method"])
+    assert "FEND (re-implemented)" in (root / "reports/table1.md").read_text()
     runs = {r.info.run_name: r for r in _runs(uri)}
     for name in ("fend-autoencoder@univ", "fend-classes@univ", "fend@univ"):
         assert runs[name].info.status == "FINISHED", name
@@ -352,71 +364,69 @@ def test_amend_stages_through_dvc(amend_run: dict) -> None:
     with np.load(root / "data/folds/univ/val.npz", allow_pickle=False) as split:
         n_val = len(split["frame"])
     assert {"amend", "amend_oracle", "ewta"} < set(val) and val["n_val"] == n_val
-    matrix = pd.read_csv(root / "reports/expert_cluster/univ.csv")
+    matrix = pd.read_csv(root / "metrics/expert_cluster/univ.csv")
     assert len(matrix) == 4 and matrix["n"].sum() == 2 * fold["n_test"]
 
     summary = json.loads((root / "metrics/summary.json").read_text())
     assert summary["mean"]["routing_accuracy"] == accuracy  # one fold
     assert summary["setup"]["cluster.n_clusters"] == 2
     assert "AMEND" in (root / "reports/table1.md").read_text()
-    assert "| AMEND | this run, leak-free |" in (root / "reports/protocols.md").read_text()
+    assert "| AMEND | this run, leak-free |" in _page(root / "reports/protocols.md")
     assert "this run" in (root / "reports/table2.md").read_text()
     assert "paper" in (root / "reports/table3.md").read_text()
     assert (root / "reports/fig2_radar.png").stat().st_size > 0
-    # the legacy protocol's pages, from the copied archives (or saying there are none)
+    # the legacy protocol's pages, from the copied experiment records
     for page in ("table2_legacy.md", "table3_legacy.md", "intervals_legacy.md"):
         assert "LEAKING" in (root / "reports" / page).read_text(), page
     assert (root / "reports/fig2_radar_legacy.png").stat().st_size > 0
 
 
+def _experiment(root: Path, env: dict, name: str, *args: str) -> subprocess.CompletedProcess:
+    """``dvc exp run --temp`` of the committed workspace, then its record."""
+    _check(_run([DVC, "exp", "run", "--temp", "-n", name, *args], root, env, timeout=900))
+    record = [str(VENV_BIN / "python"), "-m", "amend.cli.record", name, "--into", "table2"]
+    return _check(_run([*record, "--targets", args[-1]], root, env))
+
+
 @pytest.mark.slow
-def test_prune_deletes_the_fold_results_of_another_setup(amend_run: dict, tmp_path: Path) -> None:
-    from amend.prune import prune
+def test_an_experiment_runs_apart_and_comes_back_as_a_record(amend_run: dict) -> None:
+    import json
 
-    root = amend_run["root"]
-    params = yaml.safe_load((root / "params.yaml").read_text())
+    root, env = amend_run["root"], amend_run["env"]
+    git = ["git", "-c", "user.name=amend-tests", "-c", "user.email=tests@amend.invalid"]
+    _check(_run([*git, "add", "-A"], root, env))
+    _check(_run([*git, "commit", "-q", "-m", "the tiny run"], root, env))
+    head = _check(_run(["git", "rev-parse", "HEAD"], root, env)).stdout.strip()
+    watched = ["params.yaml", "dvc.lock", "reports/table2.md"]
+    watched += [f"metrics/folds/univ/{method}.json" for method in ("ewta", "amend")]
+    before = {path: (root / path).read_bytes() for path in watched}
 
-    def workspace(name: str, changes: dict) -> Path:
-        """A copy of the run's lock, metrics, matrices and plots, with params.yaml's sections
-        updated."""
-        copy = tmp_path / name
-        shutil.copytree(root / "metrics", copy / "metrics")
-        shutil.copytree(root / "reports/expert_cluster", copy / "reports/expert_cluster")
-        shutil.copytree(root / "plots", copy / "plots")
-        shutil.copy2(root / "dvc.lock", copy / "dvc.lock")
-        edited = {**params, **{k: {**params[k], **v} for k, v in changes.items()}}
-        (copy / "params.yaml").write_text(yaml.safe_dump(edited))
-        return copy
+    # α changes the experts and everything after them; up to rank only, the router and
+    # evaluate stages keep the baseline's lock entries: their outputs are of another setup
+    _experiment(root, env, "alpha-rank", "-S", "expert.alpha=0.25", "rank@univ")
+    assert {path: (root / path).read_bytes() for path in watched} == before  # untouched
+    record = root / "experiments/alpha-rank"
+    assert (record / "folds/univ/ewta.json").read_bytes() == before["metrics/folds/univ/ewta.json"]
+    assert not (record / "folds/univ/amend.json").exists()
+    assert not (record / "val").exists() and not (record / "expert_cluster").exists()
+    assert (record / "plots/experts/univ/expert0.csv").is_file()  # the experts ran
+    meta = yaml.safe_load((record / "record.yaml").read_text())
+    assert meta["params"] == {"expert.alpha": 0.25} and meta["targets"] == ["rank@univ"]
+    assert meta["baseline_commit"] == head and len(meta["dvc_exp_rev"]) == 40
+    summary = json.loads((record / "summary.json").read_text())
+    assert "ewta" in summary["mean"] and "amend" not in summary["mean"]
+    assert summary["setup"]["expert.alpha"] == 0.25
 
-    assert prune(workspace("same", {})) == []
-    # FEND's classes change: fend-classes@univ is stale, and fend@univ downstream of it
-    fend = workspace("fend", {"fend": {"granularities": [2, 4]}})
-    assert prune(fend) == [
-        "metrics/folds/univ/fend.json",
-        "metrics/folds/univ/fend.npz",
-        "plots/fend/univ/fend.csv",
-    ]
-    assert (fend / "metrics/folds/univ/ewta.json").is_file()
-    assert (fend / "plots/fend/univ/autoencoder.csv").is_file()
-    assert not (fend / "metrics/folds/univ/fend.json").exists()
-    # the experts' α changes: their learning-curve folder and Fig. 2's matrix go with
-    # AMEND's results
-    alpha = workspace("alpha", {"expert": {"alpha": 0.25}})
-    deleted = prune(alpha)
-    gone = {
-        "metrics/folds/univ/amend.json",
-        "plots/experts/univ",
-        "reports/expert_cluster/univ.csv",
-    }
-    assert gone <= set(deleted)
-    assert "metrics/folds/univ/ewta.json" not in deleted
-    assert not (alpha / "plots/experts/univ").exists()
-    assert (alpha / "plots/pretrain/univ.csv").is_file()
-    # the legacy protocol: every univ result is of the leak-free split, so none is kept
-    legacy = workspace("legacy", {"data": {"derivative": "central"}})
-    with pytest.raises(ValueError, match="every metrics file of fold 'univ'"):
-        prune(legacy)
-    assert (legacy / "metrics/folds/univ/ewta.json").is_file()  # nothing deleted
+    # the same α up to evaluate: the experts and ranking come from DVC's run cache
+    run = _experiment(root, env, "alpha-eval", "-S", "expert.alpha=0.25", "evaluate@univ")
+    assert "recorded alpha-eval" in run.stdout
+    record = root / "experiments/alpha-eval"
+    assert {p.name for p in (record / "folds/univ").iterdir()} >= {"amend.json", "amend.npz"}
+    assert (record / "val/univ.json").is_file() and (record / "expert_cluster/univ.csv").is_file()
+    index = yaml.safe_load((root / "experiments/index.yaml").read_text())
+    assert index["table2"][-2:] == ["alpha-rank", "alpha-eval"]
+    _check(_run([DVC, "repro", "-s", "report"], root, env))
+    assert "| experiment alpha-eval | AMEND |" in _page(root / "reports/table2.md")
 
 
 @pytest.mark.slow
@@ -439,10 +449,10 @@ def test_every_metrics_file_has_its_per_sample_errors_and_intervals(amend_run: d
         for method, (ade, fde) in errors.items():  # each block is its errors' mean
             assert metrics[method]["all"]["ade"] == pytest.approx(ade.mean().item(), rel=1e-5)
             assert metrics[method]["all"]["fde"] == pytest.approx(fde.mean().item(), rel=1e-5)
-    intervals = (root / "reports/intervals.md").read_text()
+    intervals = _page(root / "reports/intervals.md")
     assert "| univ | AMEND − Traj++ EWTA |" in intervals
     assert "| univ | Contrastive (CFTP) |" in intervals
-    timings = (root / "reports/timings.md").read_text()
+    timings = _page(root / "reports/timings.md")
     for stage in ("pretrain", "experts", "router", "AMEND part", "fend", "baseline@contrastive"):
         assert f"| {stage} | " in timings, stage
 

@@ -10,7 +10,8 @@ from pathlib import Path
 
 import pytest
 
-from amend.tracking import PIPELINE_TAG, ROLE_TAG, Tracking, stage_run
+from amend.tracking import PIPELINE_TAG, ROLE_TAG, Tracking, epoch_logger, stage_run
+from amend.train import Epoch
 
 os.environ.setdefault("MLFLOW_DISABLE_TELEMETRY", "true")
 
@@ -66,6 +67,29 @@ def test_two_stages_share_one_parent(store: Path) -> None:
     assert split.data.tags["amend.fold"] == "hotel"
     assert split.data.params == {"data.radius_m": "3.0"}  # MLflow stores params as text
     assert split.data.metrics == {"test.n_samples": 7.0}
+
+
+def test_each_epoch_is_logged_at_its_step_and_kept_as_a_curve_row(store: Path) -> None:
+    tracking = _tracking(store, "epochs", "rev1-params1")
+    curve: list[dict[str, float]] = []
+    on_epoch = epoch_logger(curve)
+    with stage_run(tracking, "pretrain", "eth", {}) as run:
+        for epoch, fde in ((1, 2.0), (2, 1.5)):
+            on_epoch(Epoch(epoch, loss=fde / 2, n=20, lr=1e-3, seconds=0.5, val={"val_fde": fde}))
+    assert curve == [
+        {"epoch": 1, "loss": 1.0, "n": 20, "lr": 1e-3, "seconds": 0.5, "val_fde": 2.0},
+        {"epoch": 2, "loss": 0.75, "n": 20, "lr": 1e-3, "seconds": 0.5, "val_fde": 1.5},
+    ]
+    client = MlflowClient(tracking_uri=tracking.uri)
+    history = client.get_metric_history(run.info.run_id, "val_fde")
+    assert [(m.step, m.value) for m in history] == [(1, 2.0), (2, 1.5)]
+    assert set(client.get_run(run.info.run_id).data.metrics) == {
+        "loss",
+        "n",
+        "lr",
+        "seconds",
+        "val_fde",
+    }
 
 
 def test_another_pipeline_name_makes_a_second_parent(store: Path) -> None:

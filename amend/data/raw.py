@@ -14,6 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
+from amend.errors import InputError
+
 SCENES = (
     "biwi_eth",
     "biwi_hotel",
@@ -40,7 +42,7 @@ SOURCE_URL = (
 MANIFEST = Path(__file__).with_name("eth_ucy.sha256")
 
 
-class DataError(ValueError):
+class DataError(InputError):
     """A raw file is missing, corrupted or malformed."""
 
 

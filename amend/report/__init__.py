@@ -1,0 +1,1 @@
+"""Report pages from metrics files and experiment records: ``pages`` registers every page."""

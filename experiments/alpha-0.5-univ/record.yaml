@@ -1,0 +1,12 @@
+name: alpha-0.5-univ
+dvc_exp_rev: null
+baseline_commit: 18495c8318ec6d9af1b59a23a648ff31759c1b70
+params:
+  folds:
+  - univ
+targets: null
+started: null
+ended: null
+migrated_from:
+  path: reports/experiments/alpha-0.5-univ
+  commit: deba0aad88afac317411fdc1c82cfc6157e720f3

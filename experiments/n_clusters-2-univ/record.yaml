@@ -1,0 +1,13 @@
+name: n_clusters-2-univ
+dvc_exp_rev: null
+baseline_commit: 18495c8318ec6d9af1b59a23a648ff31759c1b70
+params:
+  cluster.n_clusters: 2
+  folds:
+  - univ
+targets: null
+started: null
+ended: null
+migrated_from:
+  path: reports/experiments/n_clusters-2-univ
+  commit: deba0aad88afac317411fdc1c82cfc6157e720f3

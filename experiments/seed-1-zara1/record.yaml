@@ -1,0 +1,13 @@
+name: seed-1-zara1
+dvc_exp_rev: null
+baseline_commit: af0a61a8dd5ddfdaabd25925cf500bc9b1ca34e9
+params:
+  seed: 1
+  folds:
+  - zara1
+targets: null
+started: null
+ended: null
+migrated_from:
+  path: reports/experiments/seed-1-zara1
+  commit: c0b3017319d8985d27f92a16df1a3abc479357d0
