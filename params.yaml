@@ -30,6 +30,8 @@ train:  # the one training loop: backbone, experts, router (DESIGN §4)
   ewta_patience: 2  # epochs without validation improvement before n *= 0.8
   stop_patience: 10
   eval_batch_size: 4096
+  device: auto  # auto = CUDA when torch finds a device, else the CPU; or cpu, cuda
+  bf16: false  # bfloat16 autocast of training, on CUDA only (off: float32 throughout)
 
 cluster:  # DESIGN §5.2
   basis: latent  # latent | trajectory

@@ -57,6 +57,10 @@ class TrainConfig(_Section):
     ewta_patience: int = Field(2, ge=1)  # plateau epochs before n *= 0.8
     stop_patience: int = Field(10, ge=1)  # plateau epochs at n = 1 before stopping
     eval_batch_size: int = Field(4096, ge=1)
+    # where the loop trains and predicts: auto = CUDA when a device is there (results on
+    # the CPU do not depend on this setting); bf16: autocast to bfloat16 on CUDA only
+    device: Literal["auto", "cpu", "cuda"] = "auto"
+    bf16: bool = False
 
 
 class ClusterConfig(_Section):

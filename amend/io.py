@@ -84,11 +84,14 @@ def read_csv(path: Path) -> pd.DataFrame:
 
 
 def save_checkpoint(path: Path, state_dict: dict, config: dict) -> None:
-    """``{"state_dict", "config"}``: weights and the config to rebuild the model."""
+    """``{"state_dict", "config"}``: weights (as CPU tensors, so they load on any device)
+    and the config to rebuild the model."""
+    weights = {key: value.cpu() for key, value in state_dict.items()}
     with atomic_path(path) as tmp:
-        torch.save({"state_dict": state_dict, "config": config}, tmp)
+        torch.save({"state_dict": weights, "config": config}, tmp)
 
 
 def load_checkpoint(path: Path) -> dict:
-    """Tensors and plain values only (``weights_only=True``): nothing is unpickled."""
-    return torch.load(path, weights_only=True)
+    """Tensors and plain values only (``weights_only=True``): nothing is unpickled. Tensors
+    load on the CPU, whatever device saved them."""
+    return torch.load(path, map_location="cpu", weights_only=True)

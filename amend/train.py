@@ -33,6 +33,7 @@ from tqdm import tqdm
 
 from amend.config import TrainConfig
 from amend.data.batches import Batch, augment, batches
+from amend.errors import InputError
 from amend.io import atomic_path, load_checkpoint
 from amend.metrics import min_ade_fde
 
@@ -71,13 +72,24 @@ def next_n(n: int) -> int:
     return max(1, int(n * 0.8))
 
 
+def resolve_device(name: str) -> torch.device:
+    """``train.device`` as a torch device: ``auto`` is CUDA when a device is there."""
+    if name == "auto":
+        name = "cuda" if torch.cuda.is_available() else "cpu"
+    if name == "cuda" and not torch.cuda.is_available():
+        raise InputError("train.device: cuda, but torch finds no CUDA device; use auto or cpu")
+    return torch.device(name)
+
+
 def infer(
     model: nn.Module, forward: Callable[[Batch], torch.Tensor], data: Batch, batch_size: int
 ) -> torch.Tensor:
-    """``forward`` (a method of ``model``) over a whole split in batches, eval mode, no grad."""
+    """``forward`` (a method of ``model``) over a whole split in batches, eval mode, no grad,
+    on the model's device (the split moved there once); the result on the CPU."""
     model.eval()
+    data = data.to(next(model.parameters()).device)
     with torch.no_grad():
-        return torch.cat([forward(batch) for batch in batches(data, batch_size)])
+        return torch.cat([forward(batch) for batch in batches(data, batch_size)]).cpu()
 
 
 def predict(model: nn.Module, data: Batch, batch_size: int) -> torch.Tensor:
@@ -128,7 +140,7 @@ def _shuffled(
     train: Batch, batch_size: int, generator: torch.Generator, augment_deg: int
 ) -> Iterator[tuple[Batch, torch.Tensor]]:
     """Full shuffled batches (the incomplete last one dropped) with their sample indices."""
-    order = torch.randperm(len(train), generator=generator)
+    order = torch.randperm(len(train), generator=generator).to(train.first.device)
     for start in range(0, len(train) - batch_size + 1, batch_size):
         index = order[start : start + batch_size]
         yield augment(train.select(index), augment_deg, generator), index
@@ -146,8 +158,11 @@ def _train_epoch(
 ) -> float:
     model.train()
     total, count = 0.0, 0
+    device = next(model.parameters()).device
+    bf16 = cfg.bf16 and device.type == "cuda"
     for batch, index in steps:
-        per_sample = model.loss(batch, n)  # (B,)
+        with torch.autocast(device.type, dtype=torch.bfloat16, enabled=bf16):
+            per_sample = model.loss(batch, n).float()  # (B,)
         if weights is not None:
             per_sample = per_sample * weights[index]  # paper eq. 1
         loss = per_sample.mean()
@@ -195,7 +210,7 @@ def _fingerprint(model: nn.Module, train: Batch, weights: torch.Tensor | None, *
     if weights is not None:
         tensors.append(weights)
     for tensor in tensors:
-        digest.update(tensor.contiguous().numpy().tobytes())
+        digest.update(tensor.detach().cpu().contiguous().numpy().tobytes())
     return digest.hexdigest()[:16]
 
 
@@ -232,13 +247,18 @@ def fit(
     if per_epoch == 0:
         raise ValueError(f"{len(train)} training samples make no batch of {cfg.batch_size}")
     torch.manual_seed(seed)  # dropout
-    generator = torch.Generator().manual_seed(seed)  # order and augmentation
+    generator = torch.Generator().manual_seed(seed)  # order and augmentation, on the CPU
+    device = resolve_device(cfg.device)
+    model.to(device)
+    train = train.to(device)  # once, not per batch
+    weights = None if weights is None else weights.to(device)
     optimizer = torch.optim.Adam(model.parameters(), lr=cfg.lr)
     scheduler = torch.optim.lr_scheduler.ExponentialLR(optimizer, gamma=cfg.lr_decay)
     progress = _Progress(n_start, copy.deepcopy(model.state_dict()))
     path = None
     if checkpoints is not None:
-        settings = {"cfg": cfg.model_dump(), "seed": seed, "n_start": n_start}
+        # the device is left out: a training may go on on another device
+        settings = {"cfg": cfg.model_dump(exclude={"device"}), "seed": seed, "n_start": n_start}
         settings |= {"augment_deg": augment_deg, "n_schedule": n_schedule is not None}
         path = checkpoints / f"{_fingerprint(model, train, weights, **settings)}.pt"
     if path is not None and path.exists():
@@ -276,7 +296,8 @@ def fit(
             break
     if path is not None:
         path.unlink(missing_ok=True)
-    return FitResult(progress.best_state, progress.best_epoch, progress.history)
+    best = {key: value.cpu() for key, value in progress.best_state.items()}
+    return FitResult(best, progress.best_epoch, progress.history)
 
 
 def _save(

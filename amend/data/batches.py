@@ -32,8 +32,12 @@ class Batch:
     def __len__(self) -> int:
         return len(self.first)
 
-    def select(self, index: torch.Tensor) -> Batch:
+    def select(self, index: torch.Tensor | slice) -> Batch:
         return Batch(**{f.name: getattr(self, f.name)[index] for f in dataclasses.fields(self)})
+
+    def to(self, device: torch.device) -> Batch:
+        """Every tensor on ``device`` (the same tensors when they are there already)."""
+        return Batch(**{f.name: getattr(self, f.name).to(device) for f in dataclasses.fields(self)})
 
 
 def load_split(path: Path) -> Batch:
@@ -82,6 +86,7 @@ def augment(batch: Batch, step_deg: int, generator: torch.Generator) -> Batch:
     if step_deg == 0:
         return batch
     steps = torch.randint(0, math.ceil(360 / step_deg), (len(batch),), generator=generator)
+    steps = steps.to(batch.first.device)  # drawn on the CPU, whatever the batch's device
     angle = torch.deg2rad(steps * float(step_deg)) * (~batch.heading_fixed)
     cos, sin = torch.cos(angle), torch.sin(angle)
     r = torch.stack([torch.stack([cos, -sin], -1), torch.stack([sin, cos], -1)], -2)  # (B, 2, 2)

@@ -182,13 +182,15 @@ class FEND(EWTA):
                     value.mul_(MOMENTUM).add_(weights[key], alpha=1 - MOMENTUM)
         self.load_state_dict(self.momentum)
         self.eval()
+        train = train.to(next(self.parameters()).device)  # the loop's device
         with torch.no_grad():
             features = torch.cat([self.projected(b) for b in batches(train, batch_size)])
         self.load_state_dict(weights)
         self.prototypes = []
         for labels in train.label.T:
             n_classes = int(labels.max()) + 1
-            sums = torch.zeros(n_classes, features.shape[1]).index_add_(0, labels, features)
+            sums = torch.zeros(n_classes, features.shape[1], device=features.device)
+            sums = sums.index_add_(0, labels, features)
             prototypes = F.normalize(sums, dim=-1)
             self.prototypes.append((prototypes, concentrations(features, labels, prototypes)))
 
