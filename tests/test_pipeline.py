@@ -381,6 +381,35 @@ def test_amend_stages_through_dvc(amend_run: dict) -> None:
     assert (root / "reports/fig2_radar_legacy.png").stat().st_size > 0
 
 
+@pytest.mark.slow
+def test_exported_predictions_score_exactly_as_the_pipeline(amend_run, tmp_path) -> None:
+    import json
+
+    root, env = amend_run["root"], amend_run["env"]
+    python = str(VENV_BIN / "python")
+    exported = tmp_path / "ewta.npz"
+    export = ["-m", "amend.cli.predict", "models/pretrain/univ.pt", "--fold", "univ"]
+    _check(_run([python, *export, "--out", str(exported)], root, env))
+    with np.load(exported) as arrays:
+        order = np.random.default_rng(0).permutation(len(arrays["frame"]))
+        shuffled = {key: arrays[key][order] for key in arrays.files}
+    np.savez(tmp_path / "mine.npz", **shuffled)
+    out = root / "metrics/folds/univ/mine.json"
+    command = [python, "-m", "amend.cli.score", str(tmp_path / "mine.npz"), "--fold", "univ"]
+    try:
+        scored = _check(_run([*command, "--out", str(out)], root, env))
+        ewta = json.loads((root / "metrics/folds/univ/ewta.json").read_text())
+        assert json.loads(out.read_text()) == {"n_test": ewta["n_test"], "mine": ewta["ewta"]}
+        paired = re.search(r"\| mine − Traj\+\+ EWTA +\|([^\n]*)", scored.stdout).group(1)
+        assert set(re.split(r" *\| *", paired.strip(" |"))) == {"+0.00 [+0.00, +0.00]"}
+        # written into metrics/folds, the scored file is a row of Table I
+        _check(_run([DVC, "repro", "-s", "report"], root, env))
+        assert "| univ | mine |" in _page(root / "reports/table1.md")
+    finally:
+        out.unlink(missing_ok=True)
+        out.with_suffix(".npz").unlink(missing_ok=True)
+
+
 def _experiment(root: Path, env: dict, name: str, *args: str) -> subprocess.CompletedProcess:
     """``dvc exp run --temp`` of the committed workspace, then its record."""
     _check(_run([DVC, "exp", "run", "--temp", "-n", name, *args], root, env, timeout=900))

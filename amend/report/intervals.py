@@ -56,12 +56,13 @@ def interval_table(scopes: dict[str, tuple[dict, dict]], metric: str) -> pd.Data
     records = []
     for scope, (estimate, replicates) in scopes.items():
         ranked = [m for m in TABLE1_METHODS if m in replicates]
+        ranked += sorted(m for m in replicates if m not in METHOD_NAMES)  # scored files
         for method in ranked:
             cells = {
                 row: _interval_cell(estimate[method][row][metric], replicates[method][row][metric])
                 for row in INTERVAL_ROWS
             }
-            records.append({"scope": scope, "method": METHOD_NAMES[method], **cells})
+            records.append({"scope": scope, "method": METHOD_NAMES.get(method, method), **cells})
         if REFERENCE not in replicates:
             continue
         for method in (m for m in ranked if m != REFERENCE):
@@ -73,7 +74,7 @@ def interval_table(scopes: dict[str, tuple[dict, dict]], metric: str) -> pd.Data
                 )
                 for row in INTERVAL_ROWS
             }
-            label = f"{METHOD_NAMES[method]} − {METHOD_NAMES[REFERENCE]}"
+            label = f"{METHOD_NAMES.get(method, method)} − {METHOD_NAMES[REFERENCE]}"
             records.append({"scope": scope, "method": label, **cells})
     return pd.DataFrame.from_records(records)
 

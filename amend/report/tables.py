@@ -36,8 +36,12 @@ def _rows(long: pd.DataFrame, methods: tuple[str, ...], names: dict[str, str]) -
 
 
 def table1(run: Run) -> pd.DataFrame:
-    """Per fold, plain and weighted 5-fold mean, and the paper's rows, as 'ADE/FDE' cells."""
-    records = _rows(long_table(run.per_fold, run.summary), TABLE1_METHODS, METHOD_NAMES)
+    """Per fold, plain and weighted 5-fold mean, and the paper's rows, as 'ADE/FDE' cells:
+    Table I's methods, then any scored file (``amend.cli.score --out``) under its name."""
+    long = long_table(run.per_fold, run.summary)
+    scored = sorted(set(long["method"]) - set(METHOD_NAMES) - {ROUTING})
+    names = METHOD_NAMES | {name: name for name in scored}
+    records = _rows(long, (*TABLE1_METHODS, *scored), names)
     paper_names = {method: name for method, (name, _) in PAPER_TABLE1.items()}
     records += _rows(paper_table(), tuple(PAPER_TABLE1), paper_names)
     return pd.DataFrame.from_records(records).fillna("–")

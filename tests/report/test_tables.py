@@ -135,3 +135,11 @@ def test_a_method_missing_from_a_fold_has_no_fold_mean():
     run = _run(partial)
     assert set(run.summary["mean"]) == {"ewta"}
     assert set(table1(run)[lambda t: t.scope == "univ"].method) == {"Traj++ EWTA", "AMEND"}
+
+
+def test_a_scored_file_is_a_row_of_table1_under_its_name():
+    per_fold = {fold: {**m, "mine": block(3.0)} for fold, m in PER_FOLD.items()}
+    table = table1(_run(per_fold))
+    mine = table[(table.scope == "5-fold mean") & (table.method == "mine")].iloc[0]
+    assert mine["all"] == "0.50/3.00"
+    assert table[table.scope == "eth"].method.tolist() == ["Traj++ EWTA", "mine"]

@@ -1,0 +1,45 @@
+"""Write a trained backbone's test predictions as a prediction file ``amend.cli.score`` reads.
+
+    python -m amend.cli.predict CHECKPOINT --fold FOLD --out PRED.npz
+                                [--folds data/folds] [--batch-size 4096]
+
+CHECKPOINT is a backbone's ``.pt`` (``models/pretrain/<fold>.pt``, a baseline's, an
+expert's). The file holds ``scene``, ``frame``, ``track`` and ``pred`` (N, 20, 12, 2) in
+world-frame metres: the format, and a template, for anyone's model.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import numpy as np
+
+from amend.data.batches import load_split
+from amend.io import load_arrays, save_arrays
+from amend.models.registry import load_backbone
+from amend.scoring import split_keys
+from amend.train import predict
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("checkpoint", type=Path)
+    parser.add_argument("--fold", required=True)
+    parser.add_argument("--out", type=Path, required=True)
+    parser.add_argument("--folds", type=Path, default=Path("data/folds"))
+    parser.add_argument("--batch-size", type=int, default=4096)  # train.eval_batch_size
+    args = parser.parse_args()
+    path = args.folds / args.fold / "test.npz"
+    scenes, frames, tracks = zip(*split_keys(load_arrays(path)), strict=True)
+    pred = predict(load_backbone(args.checkpoint), load_split(path), args.batch_size)
+    save_arrays(
+        args.out,
+        {"scene": np.array(scenes), "frame": np.array(frames), "track": np.array(tracks),
+         "pred": pred.numpy()},
+    )  # fmt: skip
+    print(f"wrote {len(pred)} test samples' predictions to {args.out}")
+
+
+if __name__ == "__main__":
+    main()
