@@ -5,7 +5,7 @@ export PATH := $(CURDIR)/$(VENV)/bin:$(PATH)
 export MLFLOW_DISABLE_TELEMETRY := true
 export DVC_NO_ANALYTICS := true
 
-.PHONY: setup reproduce fold readme experiment sweep seeds legacy basis-trajectory test lint
+.PHONY: setup reproduce fold readme mlflow experiment sweep seeds legacy basis-trajectory test lint
 
 $(VENV)/.installed: pyproject.toml
 	python3 -m venv $(VENV)
@@ -30,6 +30,11 @@ fold: setup
 # The README's results section, regenerated from reports/ (tests check it is in sync).
 readme: setup
 	python -m amend.cli.readme
+
+# Every committed experiment record and this run into the MLflow store (MLFLOW_TRACKING_URI,
+# else mlflow.db), one MLflow experiment per study; again, it adds nothing.
+mlflow: setup
+	python -m amend.cli.mlflow_import
 
 # `make experiment NAME=<name> SET="-S key=value ..." [TARGETS="evaluate@hotel"]
 # [INTO="table2 sweeps/<id> seeds/<id> legacy"] [KEY=<swept param>]`: a DVC experiment in a
