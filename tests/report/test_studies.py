@@ -25,16 +25,19 @@ def _sweep_run(alpha: float, val_top5_fde: float, folds=AMEND_FOLDS, basis="late
     return {"summary": summary, "val": val}
 
 
+SWEEP_RUNS = {
+    "alpha-1": _sweep_run(1.0, 0.7),
+    "alpha-0": _sweep_run(0.0, 0.9),
+    "alpha-0.5": _sweep_run(0.5, 0.4),
+    "alpha-0.5-again": _sweep_run(0.5, 0.3),
+    "basis-trajectory": _sweep_run(0.5, 0.1, basis="trajectory"),
+    "alpha-0-hotel": _sweep_run(0.0, 0.2, folds=HOTEL),
+    "ewta-only": {"summary": summarise(PER_FOLD, "backward"), "val": {}},  # no AMEND
+}
+
+
 def test_a_declared_sweep_is_sorted_by_its_key_and_marks_the_lowest_validation_score():
-    runs = {
-        "alpha-1": _sweep_run(1.0, 0.7),
-        "alpha-0": _sweep_run(0.0, 0.9),
-        "alpha-0.5": _sweep_run(0.5, 0.4),
-        "basis-trajectory": _sweep_run(0.5, 0.1, basis="trajectory"),
-        "alpha-0-hotel": _sweep_run(0.0, 0.2, folds=HOTEL),
-        "ewta-only": {"summary": summarise(PER_FOLD, "backward"), "val": {}},  # no AMEND
-    }
-    table = sweep_table(runs)
+    table = sweep_table(SWEEP_RUNS)
     assert "ewta-only" not in set(table.experiment)
     assert table.set_index("experiment").val_top5["alpha-0.5"] == pytest.approx(0.5)
     sweeps = {"alpha": Sweep(key="expert.alpha", records=["alpha-1", "alpha-0", "alpha-0.5"])}
@@ -59,16 +62,8 @@ def test_a_declared_sweep_is_sorted_by_its_key_and_marks_the_lowest_validation_s
     ],
 )
 def test_a_declared_group_that_is_no_sweep_is_an_error_naming_it(names, message):
-    runs = {
-        "alpha-0": _sweep_run(0.0, 0.9),
-        "alpha-0.5": _sweep_run(0.5, 0.4),
-        "alpha-0.5-again": _sweep_run(0.5, 0.3),
-        "basis-trajectory": _sweep_run(0.5, 0.1, basis="trajectory"),
-        "alpha-0-hotel": _sweep_run(0.0, 0.2, folds=HOTEL),
-        "ewta-only": {"summary": summarise(PER_FOLD, "backward"), "val": {}},
-    }
     with pytest.raises(ValueError, match=f"index sweeps.s: .*{message}"):
-        declared_group(sweep_table(runs), "expert.alpha", names, "index sweeps.s")
+        declared_group(sweep_table(SWEEP_RUNS), "expert.alpha", names, "index sweeps.s")
 
 
 def _seed_run(seed: int, scale: float, alpha: float = 0.5, folds=AMEND_FOLDS) -> dict:
