@@ -11,6 +11,7 @@ import yaml
 from mlflow.tracking import MlflowClient
 
 from amend.cli.mlflow_import import RECORD_TAG, import_all
+from amend.tracking import flat_metrics
 
 SWEEP = ["alpha-0-univ", "alpha-1-univ"]
 LEGACY = "legacy-central-eth-fend"
@@ -48,6 +49,15 @@ def test_every_record_becomes_a_run_with_its_params_and_metrics(root, tmp_path):
     for name, run in sweep.items():
         summary = json.loads((root / "experiments" / name / "summary.json").read_text())
         assert run.data.params["expert.alpha"] == str(summary["setup"]["expert.alpha"])
+        # every mean of the summary and every per-fold block of the record's files
+        expected = flat_metrics(summary["mean"])
+        for path in (root / "experiments" / name / "folds").glob("*/*.json"):
+            blocks = json.loads(path.read_text())
+            blocks.pop("n_test")
+            expected |= flat_metrics(blocks, f"{path.parent.name}.")
+        assert {k: run.data.metrics[k] for k in expected} == expected
+        meta = yaml.safe_load((root / "experiments" / name / "record.yaml").read_text())
+        assert run.data.tags["mlflow.source.git.commit"] == meta["baseline_commit"]
         assert run.data.metrics["top1.fde"] == summary["mean"]["amend"]["top1"]["fde"]
         assert run.data.metrics["univ.ewta.all.ade"] == summary["mean"]["ewta"]["all"]["ade"]
         router = summary["mean"]["routing_accuracy"]["router"]["fde"]
