@@ -115,6 +115,7 @@ def export(root: Path, name: str, targets: list[str], started: str | None) -> Pa
         try:
             cache = (root / ".dvc" / "cache").resolve()
             _run(_dvc("cache", "dir", "--local", str(cache)), worktree)
+            _run(_dvc("config", "--local", "cache.type", "symlink"), worktree)  # no copies
             subprocess.run(_dvc("checkout"), cwd=worktree, capture_output=True)  # best effort
             stale = stale_outputs(worktree)
             params = load_params(worktree / "params.yaml")
