@@ -5,7 +5,7 @@ export PATH := $(CURDIR)/$(VENV)/bin:$(PATH)
 export MLFLOW_DISABLE_TELEMETRY := true
 export DVC_NO_ANALYTICS := true
 
-.PHONY: setup reproduce fold readme mlflow experiment sweep seeds legacy basis-trajectory test lint
+.PHONY: setup reproduce fold readme mlflow experiment grid sweep seeds legacy basis-trajectory test lint
 
 $(VENV)/.installed: pyproject.toml
 	python3 -m venv $(VENV)
@@ -46,6 +46,15 @@ experiment: setup
 	started=$$(date -u +%FT%TZ) && dvc exp run --temp -n $(NAME) $(SET) $(TARGETS) && \
 		python -m amend.cli.record $(NAME) --started $$started $(if $(TARGETS),--targets $(TARGETS)) \
 			$(foreach group,$(INTO),--into $(group)) $(if $(KEY),--key $(KEY))
+	dvc repro -s report
+	python -m amend.cli.readme
+
+# `make grid GRID=grids/study.yaml [CLUSTER=slurm] [WORKERS=N]`: every experiment of a grid
+# file as a task on Dask (amend/grid/), each in a clone of HEAD against this DVC cache, all
+# logging to one MLflow server; each finished one is recorded; then the report and README.
+grid: setup
+	test -n "$(GRID)" || { echo "make grid needs GRID=<grid file>"; exit 1; }
+	python -m amend.grid $(GRID) --cluster $(or $(CLUSTER),local) $(if $(WORKERS),--workers $(WORKERS))
 	dvc repro -s report
 	python -m amend.cli.readme
 

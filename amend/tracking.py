@@ -49,32 +49,37 @@ def _locked(root: Path) -> Iterator[None]:
             fcntl.flock(handle, fcntl.LOCK_UN)
 
 
-def _client(tracking: Tracking):
+def _client(uri: str):
     os.environ.setdefault("MLFLOW_DISABLE_TELEMETRY", "true")
     from mlflow.tracking import MlflowClient
 
-    return MlflowClient(tracking_uri=tracking.uri)
+    return MlflowClient(tracking_uri=uri)
+
+
+def experiment_id(uri: str, name: str, root: Path) -> str:
+    """The id of MLflow experiment ``name`` at ``uri``, created if absent with its artifacts
+    in ``root/mlruns``."""
+    client = _client(uri)
+    experiment = client.get_experiment_by_name(name)
+    if experiment is not None:
+        return experiment.experiment_id
+    return client.create_experiment(name, (root / "mlruns").resolve().as_uri())
 
 
 def parent_run_id(tracking: Tracking) -> str:
     """Create the database, experiment and parent run once; return the parent's id."""
     with _locked(tracking.root):
-        client = _client(tracking)  # creates / migrates the store on first use
-        experiment = client.get_experiment_by_name(tracking.experiment)
-        if experiment is None:
-            location = (tracking.root / "mlruns").resolve().as_uri()
-            experiment_id = client.create_experiment(tracking.experiment, location)
-        else:
-            experiment_id = experiment.experiment_id
+        client = _client(tracking.uri)  # creates / migrates the store on first use
+        experiment = experiment_id(tracking.uri, tracking.experiment, tracking.root)
         found = client.search_runs(
-            [experiment_id],
+            [experiment],
             f"tags.`{ROLE_TAG}` = 'pipeline' and tags.`{PIPELINE_TAG}` = '{tracking.pipeline}'",
             max_results=1,
         )
         if found:
             return found[0].info.run_id
         run = client.create_run(
-            experiment_id,
+            experiment,
             run_name=tracking.pipeline,
             tags={ROLE_TAG: "pipeline", PIPELINE_TAG: tracking.pipeline, **tracking.tags},
         )
@@ -104,7 +109,7 @@ def stage_run(
     import mlflow
 
     parent = parent_run_id(tracking)
-    client = _client(tracking)
+    client = _client(tracking.uri)
     experiment_id = client.get_run(parent).info.experiment_id
     name = stage if fold is None else f"{stage}@{fold}"
     name = name if part is None else f"{name}/{part}"
@@ -151,7 +156,7 @@ def log_to_parent(tracking: Tracking, params: dict[str, object], metrics: dict[s
     """Every parameter and the summary metrics on the parent run, for comparing sweeps."""
     from mlflow.entities import Metric, Param
 
-    client = _client(tracking)
+    client = _client(tracking.uri)
     run_id = parent_run_id(tracking)
     logged = client.get_run(run_id).data.params
     new = [Param(k, str(v)) for k, v in params.items() if k not in logged]

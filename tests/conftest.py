@@ -9,6 +9,8 @@ from pathlib import Path
 
 import pytest
 
+pytest_plugins = ["tests.pipeline"]  # the reproduced project, shared by several modules
+
 REPO = Path(__file__).resolve().parents[1]
 RAW_SPLITS = ("all_data", "train", "val")
 

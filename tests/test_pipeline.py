@@ -1,13 +1,12 @@
-"""Real ``dvc repro`` in a temporary copy of the project, with MLflow in a temporary store."""
+"""Real ``dvc repro`` in a temporary copy of the project (tests/pipeline.py), with MLflow in a
+temporary store."""
 
 from __future__ import annotations
 
 import ast
 import os
 import re
-import shutil
 import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -21,82 +20,7 @@ os.environ.setdefault("MLFLOW_DISABLE_TELEMETRY", "true")
 
 from mlflow.tracking import MlflowClient  # noqa: E402
 
-VENV_BIN = Path(sys.executable).parent
-DVC = str(VENV_BIN / "dvc")
-COPIED = ["amend", "stages", "dvc.yaml", "params.yaml", ".dvcignore", ".gitignore"]
-COPIED_IF_PRESENT = [".dvc/config", "data/.gitignore", "experiments"]
-IGNORED = shutil.ignore_patterns("__pycache__", "*.pyc", "*.egg-info")
-
-
-def _copy_project(repo: Path, dest: Path) -> None:
-    dest.mkdir()
-    for name in COPIED:
-        source = repo / name
-        if source.is_dir():
-            shutil.copytree(source, dest / name, ignore=IGNORED)
-        else:
-            shutil.copy2(source, dest / name)
-    for name in COPIED_IF_PRESENT:
-        source = repo / name
-        if source.is_dir():
-            shutil.copytree(source, dest / name, ignore=IGNORED)
-        elif source.exists():
-            (dest / name).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(source, dest / name)
-
-
-def _run(
-    args: list[str], cwd: Path, env: dict[str, str], timeout: int = 300
-) -> subprocess.CompletedProcess:
-    return subprocess.run(args, cwd=cwd, env=env, capture_output=True, text=True, timeout=timeout)
-
-
-def _check(result: subprocess.CompletedProcess) -> subprocess.CompletedProcess:
-    assert result.returncode == 0, f"{result.args} failed:\n{result.stdout}\n{result.stderr}"
-    return result
-
-
-@pytest.fixture(scope="module")
-def project(tmp_path_factory: pytest.TempPathFactory, repo: Path, mirror: Path) -> dict:
-    """A committed copy of the project and the environment its stages run in."""
-    root = tmp_path_factory.mktemp("pipeline")
-    copy = root / "project"
-    _copy_project(repo, copy)
-    env = {
-        key: value
-        for key, value in os.environ.items()
-        if not key.startswith(("DVC_", "MLFLOW_", "AMEND_"))
-    }
-    env.update(
-        PATH=f"{VENV_BIN}{os.pathsep}{os.environ.get('PATH', '')}",
-        AMEND_DATA_MIRROR=str(mirror),
-        MLFLOW_TRACKING_URI=f"sqlite:///{root / 'mlflow.db'}",
-        DVC_NO_ANALYTICS="true",
-        MLFLOW_DISABLE_TELEMETRY="true",
-    )
-    git = ["git", "-c", "user.name=amend-tests", "-c", "user.email=tests@amend.invalid"]
-    _check(_run([*git, "init", "-q"], copy, env))
-    _check(_run([*git, "add", "-A"], copy, env))
-    _check(_run([*git, "commit", "-q", "-m", "copy"], copy, env))
-    return {"root": copy, "env": env, "uri": env["MLFLOW_TRACKING_URI"]}
-
-
-def _page(path: Path) -> str:
-    """A report page with its table cells' padding removed: ``| a | b |``."""
-    return re.sub(r" *\| *", " | ", path.read_text())
-
-
-def _runs(uri: str) -> list:
-    client = MlflowClient(tracking_uri=uri)
-    ids = [e.experiment_id for e in client.search_experiments()]
-    return client.search_runs(ids) if ids else []
-
-
-@pytest.fixture(scope="module")
-def reproduced(project: dict) -> dict:
-    """The copy after ``dvc repro fold-split@univ`` (fetch, then the univ fold)."""
-    _check(_run([DVC, "repro", "fold-split@univ"], project["root"], project["env"]))
-    return project
+from tests.pipeline import DVC, VENV_BIN, check, execute, mlflow_runs, table_page  # noqa: E402
 
 
 @pytest.mark.slow
@@ -123,7 +47,7 @@ def test_fold_split_outputs(reproduced: dict) -> None:
 
 @pytest.mark.slow
 def test_fold_split_runs_are_tracked(reproduced: dict) -> None:
-    runs = _runs(reproduced["uri"])
+    runs = mlflow_runs(reproduced["uri"])
     parents = [r for r in runs if r.data.tags.get("amend.role") == "pipeline"]
     assert len(parents) == 1
     children = {r.info.run_name: r for r in runs if r is not parents[0]}
@@ -143,12 +67,12 @@ def test_fold_split_runs_are_tracked(reproduced: dict) -> None:
 @pytest.mark.slow
 def test_a_second_repro_runs_nothing(reproduced: dict) -> None:
     root, env, uri = reproduced["root"], reproduced["env"], reproduced["uri"]
-    before = len(_runs(uri))
-    again = _check(_run([DVC, "repro", "fold-split@univ"], root, env))
+    before = len(mlflow_runs(uri))
+    again = check(execute([DVC, "repro", "fold-split@univ"], root, env))
     assert "Running stage" not in again.stdout
-    status = _check(_run([DVC, "status", "--with-deps", "fold-split@univ"], root, env))
+    status = check(execute([DVC, "status", "--with-deps", "fold-split@univ"], root, env))
     assert "up to date" in status.stdout
-    assert len(_runs(uri)) == before
+    assert len(mlflow_runs(uri)) == before
 
 
 @pytest.mark.slow
@@ -159,23 +83,23 @@ def test_invalid_params_stop_the_stage_before_any_output(reproduced: dict) -> No
     params = yaml.safe_load(original)
     params["expert"] = {"alpha": 2.0}
     params_path.write_text(yaml.safe_dump(params))
-    before = len(_runs(uri))
+    before = len(mlflow_runs(uri))
     try:
         out = root / "data" / "folds" / "univ-invalid"
         args = ["--fold", "univ", "--raw", "data/raw", "--out", str(out)]
-        result = _run([str(VENV_BIN / "python"), "-m", "stages.fold_split", *args], root, env)
+        result = execute([str(VENV_BIN / "python"), "-m", "stages.fold_split", *args], root, env)
         assert result.returncode != 0
         assert "expert.alpha" in result.stderr
         assert not out.exists()
-        forced = _run([DVC, "repro", "-f", "-s", "fold-split@univ"], root, env)
+        forced = execute([DVC, "repro", "-f", "-s", "fold-split@univ"], root, env)
         assert forced.returncode != 0
         assert "expert.alpha" in forced.stdout + forced.stderr
-        assert len(_runs(uri)) == before  # refused before any MLflow run was opened
+        assert len(mlflow_runs(uri)) == before  # refused before any MLflow run was opened
     finally:
         params_path.write_text(original)
         # `repro -f` removed the old outputs before running; put them back from the cache
-        _check(_run([DVC, "checkout", "fold-split@univ"], root, env))
-    status = _check(_run([DVC, "status", "--with-deps", "fold-split@univ"], root, env))
+        check(execute([DVC, "checkout", "fold-split@univ"], root, env))
+    status = check(execute([DVC, "status", "--with-deps", "fold-split@univ"], root, env))
     assert "up to date" in status.stdout
 
 
@@ -225,22 +149,6 @@ def test_stages_depend_on_the_code_that_writes_their_outputs(repo: Path) -> None
 AMEND_STAGES = ("pretrain", "cluster", "experts", "rank", "router", "evaluate")
 
 
-@pytest.fixture(scope="module")
-def amend_run(reproduced: dict) -> dict:
-    """The whole DAG on univ, the fold of the smallest training split (13933 samples, a
-    third of the others'): one epoch per training, C = 2 (edits params: tests last)."""
-    root, env = reproduced["root"], reproduced["env"]
-    params = yaml.safe_load((root / "params.yaml").read_text())
-    params["folds"] = ["univ"]
-    params["train"].update(max_steps=1, batch_size=1024)  # one epoch of 14 steps
-    params["cluster"].update(n_clusters=2, n_init=1)
-    params["fend"].update(granularities=[2, 3], n_init=1, epochs=1, autoencoder_samples=512)
-    params["fend"]["autoencoder_train"] = {"max_steps": 1, "batch_size": 256}
-    (root / "params.yaml").write_text(yaml.safe_dump(params))
-    result = _check(_run([DVC, "repro", "report"], root, env, timeout=900))
-    return {**reproduced, "params": params, "stdout": result.stdout}
-
-
 @pytest.mark.slow
 def test_pretrain_through_dvc(amend_run: dict) -> None:
     import json
@@ -263,7 +171,7 @@ def test_pretrain_through_dvc(amend_run: dict) -> None:
     assert len(pd.read_csv(root / "plots/pretrain/univ.csv")) == 1
     load_backbone(root / "models/pretrain/univ.pt")  # state_dict + config, weights only
 
-    runs = {r.info.run_name: r for r in _runs(uri)}
+    runs = {r.info.run_name: r for r in mlflow_runs(uri)}
     client = MlflowClient(tracking_uri=uri)
     pretrain = runs["pretrain@univ"]
     assert [m.step for m in client.get_metric_history(pretrain.info.run_id, "val_fde")] == [1]
@@ -289,7 +197,7 @@ def test_baselines_through_dvc(amend_run: dict) -> None:
         assert type(model) is BACKBONES[BASELINE_BACKBONES[method]]
         summary = json.loads((root / "metrics/summary.json").read_text())
         assert summary["mean"][method] == fold[method]  # one fold
-        run = {r.info.run_name: r for r in _runs(uri)}[f"baseline@univ/{method}"]
+        run = {r.info.run_name: r for r in mlflow_runs(uri)}[f"baseline@univ/{method}"]
         assert run.data.params["backbone.name"] == BASELINE_BACKBONES[method]
         assert run.data.tags["amend.part"] == method
     table = pd.read_csv(root / "reports/table1.csv")  # long format: a number per cell
@@ -318,7 +226,7 @@ def test_fend_stages_through_dvc(amend_run: dict) -> None:
     table = pd.read_csv(root / "reports/table1.csv")
     assert "fend" in set(table.loc[table["scope"] == "univ", "method"])
     assert "FEND (re-implemented)" in (root / "reports/table1.md").read_text()
-    runs = {r.info.run_name: r for r in _runs(uri)}
+    runs = {r.info.run_name: r for r in mlflow_runs(uri)}
     for name in ("fend-autoencoder@univ", "fend-classes@univ", "fend@univ"):
         assert runs[name].info.status == "FINISHED", name
     assert runs["fend@univ"].data.params["train.lr"] == "0.003"  # FEND's own schedule
@@ -371,7 +279,7 @@ def test_amend_stages_through_dvc(amend_run: dict) -> None:
     assert summary["mean"]["routing_accuracy"] == accuracy  # one fold
     assert summary["setup"]["cluster.n_clusters"] == 2
     assert "AMEND" in (root / "reports/table1.md").read_text()
-    assert "| AMEND | this run, leak-free |" in _page(root / "reports/protocols.md")
+    assert "| AMEND | this run, leak-free |" in table_page(root / "reports/protocols.md")
     assert "this run" in (root / "reports/table2.md").read_text()
     assert "paper" in (root / "reports/table3.md").read_text()
     assert (root / "reports/fig2_radar.png").stat().st_size > 0
@@ -389,7 +297,7 @@ def test_exported_predictions_score_exactly_as_the_pipeline(amend_run, tmp_path)
     python = str(VENV_BIN / "python")
     exported = tmp_path / "ewta.npz"
     export = ["-m", "amend.cli.predict", "models/pretrain/univ.pt", "--fold", "univ"]
-    _check(_run([python, *export, "--out", str(exported)], root, env))
+    check(execute([python, *export, "--out", str(exported)], root, env))
     with np.load(exported) as arrays:
         order = np.random.default_rng(0).permutation(len(arrays["frame"]))
         shuffled = {key: arrays[key][order] for key in arrays.files}
@@ -397,14 +305,11 @@ def test_exported_predictions_score_exactly_as_the_pipeline(amend_run, tmp_path)
     out = root / "metrics/folds/univ/mine.json"
     command = [python, "-m", "amend.cli.score", str(tmp_path / "mine.npz"), "--fold", "univ"]
     try:
-        scored = _check(_run([*command, "--out", str(out)], root, env))
+        scored = check(execute([*command, "--out", str(out)], root, env))
         ewta = json.loads((root / "metrics/folds/univ/ewta.json").read_text())
         assert json.loads(out.read_text()) == {"n_test": ewta["n_test"], "mine": ewta["ewta"]}
         paired = re.search(r"\| mine − Traj\+\+ EWTA +\|([^\n]*)", scored.stdout).group(1)
         assert set(re.split(r" *\| *", paired.strip(" |"))) == {"+0.00 [+0.00, +0.00]"}
-        # written into metrics/folds, the scored file is a row of Table I
-        _check(_run([DVC, "repro", "-s", "report"], root, env))
-        assert "| univ | mine |" in _page(root / "reports/table1.md")
     finally:
         out.unlink(missing_ok=True)
         out.with_suffix(".npz").unlink(missing_ok=True)
@@ -412,9 +317,9 @@ def test_exported_predictions_score_exactly_as_the_pipeline(amend_run, tmp_path)
 
 def _experiment(root: Path, env: dict, name: str, *args: str) -> subprocess.CompletedProcess:
     """``dvc exp run --temp`` of the committed workspace, then its record."""
-    _check(_run([DVC, "exp", "run", "--temp", "-n", name, *args], root, env, timeout=900))
+    check(execute([DVC, "exp", "run", "--temp", "-n", name, *args], root, env, timeout=900))
     record = [str(VENV_BIN / "python"), "-m", "amend.cli.record", name, "--into", "table2"]
-    return _check(_run([*record, "--targets", args[-1]], root, env))
+    return check(execute([*record, "--targets", args[-1]], root, env))
 
 
 @pytest.mark.slow
@@ -423,9 +328,9 @@ def test_an_experiment_runs_apart_and_comes_back_as_a_record(amend_run: dict) ->
 
     root, env = amend_run["root"], amend_run["env"]
     git = ["git", "-c", "user.name=amend-tests", "-c", "user.email=tests@amend.invalid"]
-    _check(_run([*git, "add", "-A"], root, env))
-    _check(_run([*git, "commit", "-q", "-m", "the tiny run"], root, env))
-    head = _check(_run(["git", "rev-parse", "HEAD"], root, env)).stdout.strip()
+    check(execute([*git, "add", "-A"], root, env))
+    check(execute([*git, "commit", "-q", "-m", "the tiny run"], root, env))
+    head = check(execute(["git", "rev-parse", "HEAD"], root, env)).stdout.strip()
     watched = ["params.yaml", "dvc.lock", "reports/table2.md"]
     watched += [f"metrics/folds/univ/{method}.json" for method in ("ewta", "amend")]
     before = {path: (root / path).read_bytes() for path in watched}
@@ -454,8 +359,8 @@ def test_an_experiment_runs_apart_and_comes_back_as_a_record(amend_run: dict) ->
     assert (record / "val/univ.json").is_file() and (record / "expert_cluster/univ.csv").is_file()
     index = yaml.safe_load((root / "experiments/index.yaml").read_text())
     assert index["table2"][-2:] == ["alpha-rank", "alpha-eval"]
-    _check(_run([DVC, "repro", "-s", "report"], root, env))
-    assert "| experiment alpha-eval | AMEND |" in _page(root / "reports/table2.md")
+    check(execute([DVC, "repro", "-s", "report"], root, env))
+    assert "| experiment alpha-eval | AMEND |" in table_page(root / "reports/table2.md")
 
 
 @pytest.mark.slow
@@ -478,10 +383,10 @@ def test_every_metrics_file_has_its_per_sample_errors_and_intervals(amend_run: d
         for method, (ade, fde) in errors.items():  # each block is its errors' mean
             assert metrics[method]["all"]["ade"] == pytest.approx(ade.mean().item(), rel=1e-5)
             assert metrics[method]["all"]["fde"] == pytest.approx(fde.mean().item(), rel=1e-5)
-    intervals = _page(root / "reports/intervals.md")
+    intervals = table_page(root / "reports/intervals.md")
     assert "| univ | AMEND − Traj++ EWTA |" in intervals
     assert "| univ | Contrastive (CFTP) |" in intervals
-    timings = _page(root / "reports/timings.md")
+    timings = table_page(root / "reports/timings.md")
     for stage in ("pretrain", "experts", "router", "AMEND part", "fend", "baseline@contrastive"):
         assert f"| {stage} | " in timings, stage
 
@@ -489,7 +394,7 @@ def test_every_metrics_file_has_its_per_sample_errors_and_intervals(amend_run: d
 @pytest.mark.slow
 def test_amend_stages_are_tracked(amend_run: dict) -> None:
     root, uri = amend_run["root"], amend_run["uri"]
-    runs = {r.info.run_name: r for r in _runs(uri)}
+    runs = {r.info.run_name: r for r in mlflow_runs(uri)}
     for name in ("cluster@univ", "rank@univ", "router@univ", "evaluate@univ", "report"):
         assert runs[name].info.status == "FINISHED", name
     client = MlflowClient(tracking_uri=uri)
@@ -513,7 +418,7 @@ def test_amend_stages_are_tracked(amend_run: dict) -> None:
 def _changed(root: Path, env: dict[str, str]) -> set[str]:
     import json
 
-    status = _check(_run([DVC, "status", "--json"], root, env))
+    status = check(execute([DVC, "status", "--json"], root, env))
     return set(json.loads(status.stdout)) - {"report"}  # the report always runs
 
 

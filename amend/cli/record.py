@@ -107,46 +107,60 @@ def _flat(params: dict, prefix: str = "") -> dict:
 
 
 def export(root: Path, name: str, targets: list[str], started: str | None) -> Path:
-    """Write the record of experiment ``name`` into ``root/experiments/``; returns it."""
+    """Write the record of experiment ``name`` into ``root/experiments/``; returns it.
+    Interrupted, it leaves no part of a record behind."""
     rev, baseline = experiment_ref(root, name)
-    with tempfile.TemporaryDirectory(prefix=f"record-{name}-") as scratch:
-        worktree = Path(scratch) / "worktree"
-        _run(["git", "worktree", "add", "--detach", str(worktree), rev], root)
-        try:
-            cache = (root / ".dvc" / "cache").resolve()
-            _run(_dvc("cache", "dir", "--local", str(cache)), worktree)
-            _run(_dvc("config", "--local", "cache.type", "symlink"), worktree)  # no copies
-            subprocess.run(_dvc("checkout"), cwd=worktree, capture_output=True)  # best effort
-            stale = stale_outputs(worktree)
-            params = load_params(worktree / "params.yaml")
-            files = [
-                p for p in record_files(worktree, params.folds)
-                if not any(str(p) == s or str(p).startswith(s.rstrip("/") + "/") for s in stale)
-            ]  # fmt: skip
-            folder = root / EXPERIMENTS / f".{name}.tmp"
-            shutil.rmtree(folder, ignore_errors=True)
-            for path in files:
-                (folder / destination(path)).parent.mkdir(parents=True, exist_ok=True)
-                shutil.copy2(worktree / path, folder / destination(path))
-            write_summary(folder, params)
-            baseline_params = yaml.safe_load(_run(["git", "show", f"{baseline}:params.yaml"], root))
-            meta = {
-                "name": name,
-                "dvc_exp_rev": rev,
-                "baseline_commit": baseline,
-                "params": changed_params(baseline_params, params.model_dump()),
-                "targets": targets,
-                "started": started,
-                "ended": _run(["git", "log", "-1", "--format=%cI", rev], root).strip(),
-            }
-            (folder / METADATA).write_text(yaml.safe_dump(meta, sort_keys=False))
-        finally:
-            _run(["git", "worktree", "remove", "--force", str(worktree)], root)
-    final = root / EXPERIMENTS / name
-    if final.exists():
-        shutil.rmtree(final)
-    folder.rename(final)
+    folder = root / EXPERIMENTS / f".{name}.tmp"
+    shutil.rmtree(folder, ignore_errors=True)
+    try:
+        with tempfile.TemporaryDirectory(prefix=f"record-{name}-") as scratch:
+            worktree = Path(scratch) / "worktree"
+            _run(["git", "worktree", "add", "--detach", str(worktree), rev], root)
+            try:
+                params = _fill(folder, root, worktree, baseline)
+            finally:
+                _run(["git", "worktree", "remove", "--force", str(worktree)], root)
+        meta = {
+            "name": name,
+            "dvc_exp_rev": rev,
+            "baseline_commit": baseline,
+            "params": params,
+            "targets": targets,
+            "started": started,
+            "ended": _run(["git", "log", "-1", "--format=%cI", rev], root).strip(),
+        }
+        (folder / METADATA).write_text(yaml.safe_dump(meta, sort_keys=False))
+        final = root / EXPERIMENTS / name
+        if final.exists():
+            shutil.rmtree(final)
+        folder.rename(final)
+    except BaseException:
+        shutil.rmtree(folder, ignore_errors=True)
+        raise
     return final
+
+
+def _fill(folder: Path, root: Path, worktree: Path, baseline: str) -> dict:
+    """The record's files and summary from the experiment checked out in ``worktree``;
+    returns its params that differ from ``baseline``'s."""
+    cache = (root / ".dvc" / "cache").resolve()
+    _run(_dvc("cache", "dir", "--local", str(cache)), worktree)
+    _run(_dvc("config", "--local", "cache.type", "symlink"), worktree)  # no copies
+    subprocess.run(_dvc("checkout"), cwd=worktree, capture_output=True)  # best effort
+    for link in [p for p in worktree.rglob("*") if p.is_symlink() and not p.exists()]:
+        link.unlink()  # an output the cache lacks: missing, as `dvc status` expects
+    stale = stale_outputs(worktree)
+    params = load_params(worktree / "params.yaml")
+    files = [
+        p for p in record_files(worktree, params.folds)
+        if not any(str(p) == s or str(p).startswith(s.rstrip("/") + "/") for s in stale)
+    ]  # fmt: skip
+    for path in files:
+        (folder / destination(path)).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(worktree / path, folder / destination(path))
+    write_summary(folder, params)
+    baseline_params = yaml.safe_load(_run(["git", "show", f"{baseline}:params.yaml"], root))
+    return changed_params(baseline_params, params.model_dump())
 
 
 def write_summary(folder: Path, params) -> None:

@@ -1,0 +1,196 @@
+"""Run a grid's experiments as tasks on a Dask cluster; each comes back as a record.
+
+First the grid's shared stages (``shared_phases``), then every experiment, each in its
+own clone against the project's DVC cache (``amend.grid.task``), every stage logging to
+one MLflow tracking server. A finished experiment is exported (``amend.cli.record``) as
+soon as it ends, in this process alone, so a record is written once and whole; Ctrl-C
+cancels the rest and stops the cluster.
+"""
+
+from __future__ import annotations
+
+import copy
+import shutil
+import subprocess
+import sys
+import time
+from collections.abc import Callable
+from contextlib import nullcontext
+from fnmatch import fnmatch
+from pathlib import Path
+
+import yaml
+from tqdm import tqdm
+
+from amend.cli.record import EXPERIMENTS, add_to_index, export
+from amend.config import parse_params
+from amend.errors import InputError
+from amend.grid.services import RESOURCE, dask_cluster, mlflow_server
+from amend.grid.spec import Grid, GridError, Task, expand, groups, shared_phases
+from amend.grid.task import SHARED_REFS, Workspace, run_task
+
+POLL_S = 1.0
+
+
+def baseline(root: Path) -> str:
+    """The commit every experiment starts from; refused while tracked files have changes,
+    which a clone of it would not have (but for the records, which the grid writes)."""
+    git = ["git", "-C", str(root)]
+    dirty = subprocess.run(
+        [*git, "status", "--porcelain", "--untracked-files=no", "--", ".", ":!experiments"],
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout
+    if dirty:
+        raise GridError(
+            f"{root}: commit these changes first, the grid runs clones of HEAD:\n" + dirty
+        )
+    return subprocess.run(
+        [*git, "rev-parse", "HEAD"], capture_output=True, text=True, check=True
+    ).stdout.strip()
+
+
+def check_params(root: Path, tasks: list[Task], source: str) -> None:
+    """Every task's params.yaml with its ``-S`` values is valid, before anything runs."""
+    raw = yaml.safe_load((root / "params.yaml").read_text())
+    for task in tasks:
+        params = copy.deepcopy(raw)
+        for key, value in task.set.items():
+            *parents, last = key.split(".")
+            section = params
+            for part in parents:
+                section = section.get(part) if isinstance(section, dict) else None
+            if not isinstance(section, dict) or last not in section:
+                raise GridError(f"{source}: {task.name}: no param {key} in params.yaml")
+            section[last] = value
+        parse_params(params, f"{source}: {task.name}")
+
+
+def _executing(dask_worker) -> list[str]:
+    """The keys a worker is running now (``Client.run`` calls it on every worker)."""
+    return [task.key for task in dask_worker.state.executing]
+
+
+def run_tasks(
+    client, tasks: list[Task], submit: Callable, desc: str, on_done: Callable[[Task, dict], None]
+) -> list[tuple[Task, str]]:
+    """Run ``tasks`` (``submit(task)`` -> a future) on ``client``'s cluster with a progress
+    bar; ``on_done`` takes each finished one. Returns the failed ones with their errors."""
+    futures = {submit(task): task for task in tasks}
+    failures: list[tuple[Task, str]] = []
+    pending = set(futures)
+    shown = None
+    with tqdm(total=len(tasks), desc=desc, unit="exp") as bar:
+        try:
+            while pending:
+                done = {future for future in pending if future.done()}
+                for future in done:
+                    if future.status == "finished":
+                        try:
+                            on_done(futures[future], future.result())
+                        except (InputError, RuntimeError) as error:  # its record, say
+                            failures.append((futures[future], f"not recorded: {error}"))
+                    else:
+                        failures.append((futures[future], str(future.exception())))
+                pending -= done
+                keys = {future.key for future in pending}
+                running = client.run(_executing, on_error="ignore")
+                state = (sum(len(keys.intersection(k)) for k in running.values()), len(failures))
+                if done:
+                    bar.update(len(done))
+                if state != shown:
+                    bar.set_postfix(running=state[0], failed=state[1])
+                    shown = state
+                if pending:
+                    time.sleep(POLL_S)
+        except BaseException:
+            client.cancel(list(pending))
+            raise
+    return failures
+
+
+def run_grid(
+    root: Path,
+    grid: Grid,
+    cluster: str,
+    source: str,
+    tracking_uri: str | None,
+    only: list[str] | None = None,
+) -> tuple[list[dict], list[tuple[Task, str]]]:
+    """Run ``grid`` (its experiments matching a pattern of ``only``, if given) on
+    ``cluster`` (local | slurm); returns the results (shared stages first) and the failures.
+    Without ``tracking_uri``, an ``mlflow server`` on the project's ``mlflow.db`` runs as
+    long as the grid."""
+    from distributed import Client
+
+    from amend.config import load_params
+    from amend.tracking import experiment_id
+
+    tasks = [t for t in expand(grid, source) if not only or any(fnmatch(t.name, p) for p in only)]
+    if not tasks:
+        raise GridError(f"{source}: --only {' '.join(only or [])} matches no experiment")
+    check_params(root, tasks, source)
+    phases, bases = shared_phases(grid, tasks, root / "dvc.yaml")
+    commit = baseline(root)
+    workdir = root / ".dvc" / "tmp" / "grid" / grid.name
+    cache = subprocess.run(
+        [sys.executable, "-m", "dvc", "cache", "dir"],
+        cwd=root,
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout.strip()
+    host = grid.slurm.host if cluster == "slurm" and grid.slurm.host else "127.0.0.1"
+    server = (
+        nullcontext(tracking_uri)
+        if tracking_uri
+        else mlflow_server(root / "mlflow.db", root / "mlartifacts", workdir / "mlflow.log", host)
+    )
+    results: list[dict] = []
+    revs: dict[str, str] = {}  # shared task -> its commit
+
+    def shared_done(task: Task, result: dict) -> None:
+        revs[task.name] = result["rev"]
+        results.append(result)
+
+    def record(task: Task, result: dict) -> None:
+        folder = export(root, task.name, task.targets, result["started"])
+        add_to_index(root / EXPERIMENTS, folder, groups(grid, task), grid.key)
+        results.append(result)
+        tqdm.write(
+            f"recorded {task.name} in {folder.relative_to(root)}: "
+            f"{len(result['ran'])} stages run, {len(result['reused'])} reused, "
+            f"{result['seconds']:.0f} s"
+        )
+
+    with server as uri, dask_cluster(cluster, grid, workdir / "slurm") as dask:
+        experiment_id(uri, load_params(root / "params.yaml").tracking.experiment, root)
+        space = Workspace(root, commit, Path(cache), workdir, {"MLFLOW_TRACKING_URI": uri})
+        with Client(dask) as client:
+
+            def submit(shared: bool) -> Callable:
+                return lambda task: client.submit(
+                    run_task,
+                    task,
+                    space,
+                    revs.get(bases.get(task.name)),
+                    shared,
+                    key=task.name,
+                    pure=False,
+                    retries=grid.retries,
+                    resources=RESOURCE,
+                )
+
+            failures = []
+            try:
+                for stage, phase in zip(grid.shared, phases, strict=True):
+                    failures += run_tasks(
+                        client, phase, submit(True), f"shared {stage}", shared_done
+                    )
+                failures += run_tasks(client, tasks, submit(False), grid.name, record)
+            finally:
+                shutil.rmtree(workdir / "clones", ignore_errors=True)  # a killed task's
+                for name in revs:
+                    subprocess.run(["git", "update-ref", "-d", f"{SHARED_REFS}/{name}"], cwd=root)
+    return results, failures

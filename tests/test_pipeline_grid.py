@@ -1,0 +1,209 @@
+"""amend.grid on the reproduced tiny project (tests/pipeline.py; after test_pipeline.py,
+whose tests need the project as the DAG left it): the same grid on a Dask LocalCluster,
+with a worker killed mid-task, and on a real single-node SLURM; every stage logs to the
+one ``mlflow server`` the grid starts, every experiment comes back as a record."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+
+from tests import slurm
+from tests.pipeline import check, execute, mlflow_runs
+
+GIT = ["git", "-c", "user.name=amend-tests", "-c", "user.email=tests@amend.invalid"]
+NAMES = ["n_init2-univ-s1", "n_init3-univ-s1"]  # the tiny run has n_init 1
+
+
+def _grid(name: str) -> dict:
+    """Two clusterings on the pretraining of seed 1 (shared), and an experiment that fails."""
+    return {
+        "name": name,
+        "params": {"cluster.n_init": [2, 3]},
+        "experiments": [{"name": "broken", "targets": ["no-such-stage"]}],
+        "folds": ["univ"],
+        "seeds": [1],
+        "targets": ["cluster@{fold}"],
+        "into": [f"sweeps/{name}-n_init"],
+        "key": "cluster.n_init",
+        "shared": ["pretrain"],  # the fold split is the tiny run's
+        "retries": 1,
+        "local": {"workers": 2},
+        "slurm": {
+            "jobs": 2,
+            "cores": 1,
+            "memory": "2GiB",
+            "walltime": "00:30:00",
+            "host": "127.0.0.1",
+        },
+    }
+
+
+@pytest.fixture(scope="module")
+def committed(amend_run: dict, tmp_path_factory: pytest.TempPathFactory) -> dict:
+    """The tiny run committed (the grid runs clones of HEAD), and an environment without
+    MLFLOW_TRACKING_URI, so the grid starts its own server on the project's mlflow.db."""
+    root, env = amend_run["root"], dict(amend_run["env"])
+    check(execute([*GIT, "add", "-A"], root, env))
+    execute([*GIT, "commit", "-q", "-m", "the tiny run, for the grid"], root, env)
+    env.pop("MLFLOW_TRACKING_URI")
+    return {"root": root, "env": env, "files": tmp_path_factory.mktemp("grids")}
+
+
+def _ancestor(pid: int, marker: str) -> int | None:
+    """The nearest ancestor of ``pid`` whose command line holds ``marker``."""
+    while pid > 1:
+        pid = int(Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[1])
+        if marker in Path(f"/proc/{pid}/cmdline").read_bytes().decode(errors="replace"):
+            return pid
+    return None
+
+
+def _stage_process(root: Path, stage: str) -> int | None:
+    """A running ``python -m stages.<stage>`` in one of the grid's clones."""
+    for proc in Path("/proc").iterdir():
+        try:
+            cmdline = (proc / "cmdline").read_bytes().decode()
+            cwd = os.readlink(proc / "cwd")
+        except (FileNotFoundError, PermissionError, ProcessLookupError, NotADirectoryError):
+            continue
+        if f"stages.{stage}" in cmdline and cwd.startswith(str(root / ".dvc/tmp/grid")):
+            return int(proc.name)
+    return None
+
+
+def _start(committed: dict, name: str, cluster: str, env: dict) -> subprocess.Popen:
+    path = committed["files"] / f"{name}.yaml"
+    path.write_text(yaml.safe_dump(_grid(name)))
+    command = [sys.executable, "-m", "amend.grid", str(path), "--cluster", cluster]
+    out = (committed["files"] / f"{name}.out").open("w")
+    # as a terminal's foreground job: a session of its own, whose whole group Ctrl-C
+    # signals, and SIGINT not ignored (as it is when the tests run in a background job)
+    return subprocess.Popen(
+        command,
+        cwd=committed["root"],
+        env=env,
+        stdout=out,
+        stderr=subprocess.STDOUT,
+        text=True,
+        start_new_session=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
+
+
+def _kill_a_worker_mid_task(root: Path, grid: subprocess.Popen) -> int:
+    """SIGKILL the Dask worker running a clustering; returns the stage's pid."""
+    stage = _wait_for_stage(root, "cluster", grid)
+    supervisor = _ancestor(stage, "amend.grid.supervise")
+    worker = _ancestor(supervisor, "multiprocessing")
+    assert worker is not None and _ancestor(worker, "amend.grid") == grid.pid
+    os.kill(worker, signal.SIGKILL)
+    return stage
+
+
+def _check_grid(committed: dict, name: str, code: int) -> None:
+    root = committed["root"]
+    out = (committed["files"] / f"{name}.out").read_text()
+    assert code == 1, out  # the broken experiment, reported with its log
+    log = root / f".dvc/tmp/grid/{name}/logs/{name}-broken-univ-s1.log"
+    assert f"FAILED {name}-broken-univ-s1: `dvc exp run` exited" in out and str(log) in out
+    assert log.read_text().count(f"--- {name}-broken-univ-s1 on ") == 2  # retried once
+    names = [f"{name}-{n}" for n in NAMES]
+    refs = check(
+        execute(["git", "for-each-ref", "--format=%(refname)"], root, committed["env"])
+    ).stdout
+    assert (
+        sorted(r.rsplit("/", 1)[1] for r in refs.split() if "/exps/" in r and f"/{name}-" in r)
+        == names
+    )
+    assert "refs/amend-grid" not in refs  # the shared results are let go
+    logs = root / f".dvc/tmp/grid/{name}/logs"
+    pretrained = [p.name for p in logs.iterdir() if "Running stage 'pretrain@" in p.read_text()]
+    assert pretrained == [f"{name}-shared-pretrain-0.log"]  # once for the whole grid
+    index = yaml.safe_load((root / "experiments/index.yaml").read_text())
+    sweep = index["sweeps"][f"{name}-n_init"]  # in the order they finished
+    assert sweep["key"] == "cluster.n_init" and sorted(sweep["records"]) == names
+    for n_init, record in enumerate(names, start=2):
+        meta = yaml.safe_load((root / "experiments" / record / "record.yaml").read_text())
+        assert meta["params"] == {"seed": 1, "cluster.n_init": n_init}
+        assert meta["targets"] == ["cluster@univ"]
+        assert (root / "experiments" / record / "folds/univ/ewta.json").is_file()
+    assert not list((root / "experiments").glob(".*.tmp"))
+    runs = mlflow_runs(f"sqlite:///{root / 'mlflow.db'}")  # written through the server only
+    for record in names:
+        stages = {
+            r.info.run_name
+            for r in runs
+            if r.data.tags.get("amend.dvc_exp") == record and r.info.status == "FINISHED"
+        }
+        assert "cluster@univ" in stages, record
+    assert (
+        check(
+            execute(
+                ["git", "status", "--porcelain", "--untracked-files=no"], root, committed["env"]
+            )
+        ).stdout
+        == " M experiments/index.yaml\n"
+    )
+
+
+@pytest.mark.slow
+def test_a_grid_on_a_local_cluster_survives_a_killed_worker(committed: dict) -> None:
+    grid = _start(committed, "local", "local", committed["env"])
+    stage = _kill_a_worker_mid_task(committed["root"], grid)
+    deadline = time.monotonic() + 30
+    while Path(f"/proc/{stage}").exists():  # the supervisor ended the stage with its worker
+        assert time.monotonic() < deadline, "the killed worker's stage went on"
+        time.sleep(0.2)
+    _check_grid(committed, "local", grid.wait(900))
+
+
+def _wait_for_stage(root: Path, stage: str, grid: subprocess.Popen) -> int:
+    deadline = time.monotonic() + 600
+    while (pid := _stage_process(root, stage)) is None:
+        assert grid.poll() is None and time.monotonic() < deadline, f"no {stage} ran"
+        time.sleep(0.2)
+    return pid
+
+
+@pytest.mark.slow
+def test_ctrl_c_stops_a_grid_and_records_nothing(committed: dict) -> None:
+    root = committed["root"]
+    grid = _start(committed, "interrupted", "local", committed["env"])
+    stage = _wait_for_stage(root, "pretrain", grid)  # its shared pretraining
+    os.killpg(grid.pid, signal.SIGINT)
+    assert grid.wait(120) != 0
+    assert "interrupted" in (committed["files"] / "interrupted.out").read_text()
+    deadline = time.monotonic() + 30
+    while Path(f"/proc/{stage}").exists():
+        assert time.monotonic() < deadline, "the pretraining went on after Ctrl-C"
+        time.sleep(0.2)
+    assert not list((root / "experiments").glob("*interrupted*"))
+    assert not (root / ".dvc/tmp/grid/interrupted/clones").exists()
+
+
+@pytest.fixture(scope="module")
+def slurm_conf(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    reason = slurm.missing()
+    if reason:
+        if os.environ.get("CI"):
+            pytest.fail(f"CI runs the SLURM grid: {reason}")
+        pytest.skip(reason)
+    with slurm.single_node(tmp_path_factory.mktemp("slurm")) as conf:
+        yield conf
+
+
+@pytest.mark.slow
+def test_the_same_grid_runs_on_slurm(committed: dict, slurm_conf: Path) -> None:
+    env = {**committed["env"], "SLURM_CONF": str(slurm_conf)}
+    grid = _start(committed, "slurm", "slurm", env)
+    _check_grid(committed, "slurm", grid.wait(900))
+    jobs = list((committed["root"] / ".dvc/tmp/grid/slurm/slurm").glob("*.err"))
+    assert len(jobs) >= 2  # the workers ran as SLURM jobs
