@@ -1,0 +1,1 @@
+"""Grids of DVC experiments as tasks on a Dask cluster (``python -m amend.grid``)."""
