@@ -6,9 +6,9 @@ the stages its experiments found done instead of running them.
 Each run starts from a fresh clone of this repository's HEAD, with its own DVC cache, on
 the tiny configuration of the pipeline tests (univ, one epoch per training, C = 2):
 ``cluster.n_init`` 2 and 3 times seeds 0 and 1, up to ``cluster@univ``. The grid first
-splits the fold once and pretrains once per seed (its shared stages); every experiment then
-reuses those, and the second clustering of a seed comes from DVC's run-cache when it
-matches. "Stages run" counts every stage any task ran, shared ones included.
+fetches and splits the fold once and pretrains once per seed (its shared stages); every
+experiment then finds those done instead of running them ("stages reused"). "Stages run"
+counts every stage any task ran, the shared ones included.
 """
 
 from __future__ import annotations

@@ -16,24 +16,25 @@ import pytest
 import yaml
 
 from tests import slurm
-from tests.pipeline import check, execute, mlflow_runs
+from tests.pipeline import DVC, check, execute, mlflow_runs, table_page
 
 GIT = ["git", "-c", "user.name=amend-tests", "-c", "user.email=tests@amend.invalid"]
-NAMES = ["n_init2-univ-s1", "n_init3-univ-s1"]  # the tiny run has n_init 1
+NAMES = ["alpha0.25-univ-s0", "alpha0.75-univ-s0"]  # the tiny run has α = 0.5
 
 
 def _grid(name: str) -> dict:
-    """Two clusterings on the pretraining of seed 1 (shared), and an experiment that fails."""
+    """An α sweep of AMEND on the tiny run's pretraining (shared), and an experiment that
+    fails."""
     return {
         "name": name,
-        "params": {"cluster.n_init": [2, 3]},
+        "params": {"expert.alpha": [0.25, 0.75]},
         "experiments": [{"name": "broken", "targets": ["no-such-stage"]}],
         "folds": ["univ"],
-        "seeds": [1],
-        "targets": ["cluster@{fold}"],
-        "into": [f"sweeps/{name}-n_init"],
-        "key": "cluster.n_init",
-        "shared": ["pretrain"],  # the fold split is the tiny run's
+        "seeds": [0],
+        "targets": ["evaluate@{fold}"],
+        "into": [f"sweeps/{name}-alpha"],
+        "key": "expert.alpha",
+        "shared": ["pretrain"],
         "retries": 1,
         "local": {"workers": 2},
         "slurm": {
@@ -99,8 +100,8 @@ def _start(committed: dict, name: str, cluster: str, env: dict) -> subprocess.Po
 
 
 def _kill_a_worker_mid_task(root: Path, grid: subprocess.Popen) -> int:
-    """SIGKILL the Dask worker running a clustering; returns the stage's pid."""
-    stage = _wait_for_stage(root, "cluster", grid)
+    """SIGKILL the Dask worker training experts; returns the stage's pid."""
+    stage = _wait_for_stage(root, "experts", grid)
     supervisor = _ancestor(stage, "amend.grid.supervise")
     worker = _ancestor(supervisor, "multiprocessing")
     assert worker is not None and _ancestor(worker, "amend.grid") == grid.pid
@@ -112,9 +113,9 @@ def _check_grid(committed: dict, name: str, code: int) -> None:
     root = committed["root"]
     out = (committed["files"] / f"{name}.out").read_text()
     assert code == 1, out  # the broken experiment, reported with its log
-    log = root / f".dvc/tmp/grid/{name}/logs/{name}-broken-univ-s1.log"
-    assert f"FAILED {name}-broken-univ-s1: `dvc exp run` exited" in out and str(log) in out
-    assert log.read_text().count(f"--- {name}-broken-univ-s1 on ") == 2  # retried once
+    log = root / f".dvc/tmp/grid/{name}/logs/{name}-broken-univ-s0.log"
+    assert f"FAILED {name}-broken-univ-s0: `dvc exp run` exited" in out and str(log) in out
+    assert log.read_text().count(f"--- {name}-broken-univ-s0 on ") == 2  # retried once
     names = [f"{name}-{n}" for n in NAMES]
     refs = check(
         execute(["git", "for-each-ref", "--format=%(refname)"], root, committed["env"])
@@ -125,16 +126,17 @@ def _check_grid(committed: dict, name: str, code: int) -> None:
     )
     assert "refs/amend-grid" not in refs  # the shared results are let go
     logs = root / f".dvc/tmp/grid/{name}/logs"
-    pretrained = [p.name for p in logs.iterdir() if "Running stage 'pretrain@" in p.read_text()]
-    assert pretrained == [f"{name}-shared-pretrain-0.log"]  # once for the whole grid
+    for record in names:  # the pretraining is the tiny run's: restored, not run
+        assert "Stage 'pretrain@univ' didn't change" in (logs / f"{record}.log").read_text()
+    assert not [p for p in logs.iterdir() if "Running stage 'pretrain@" in p.read_text()]
     index = yaml.safe_load((root / "experiments/index.yaml").read_text())
-    sweep = index["sweeps"][f"{name}-n_init"]  # in the order they finished
-    assert sweep["key"] == "cluster.n_init" and sorted(sweep["records"]) == names
-    for n_init, record in enumerate(names, start=2):
+    sweep = index["sweeps"][f"{name}-alpha"]  # in the order they finished
+    assert sweep["key"] == "expert.alpha" and sorted(sweep["records"]) == names
+    for alpha, record in zip((0.25, 0.75), names, strict=True):
         meta = yaml.safe_load((root / "experiments" / record / "record.yaml").read_text())
-        assert meta["params"] == {"seed": 1, "cluster.n_init": n_init}
-        assert meta["targets"] == ["cluster@univ"]
-        assert (root / "experiments" / record / "folds/univ/ewta.json").is_file()
+        assert meta["params"] == {"expert.alpha": alpha}
+        assert meta["targets"] == ["evaluate@univ"]
+        assert (root / "experiments" / record / "folds/univ/amend.json").is_file()
     assert not list((root / "experiments").glob(".*.tmp"))
     runs = mlflow_runs(f"sqlite:///{root / 'mlflow.db'}")  # written through the server only
     for record in names:
@@ -143,7 +145,7 @@ def _check_grid(committed: dict, name: str, code: int) -> None:
             for r in runs
             if r.data.tags.get("amend.dvc_exp") == record and r.info.status == "FINISHED"
         }
-        assert "cluster@univ" in stages, record
+        assert {"experts@univ/expert0", "evaluate@univ"} <= stages, record
     assert (
         check(
             execute(
@@ -177,7 +179,7 @@ def _wait_for_stage(root: Path, stage: str, grid: subprocess.Popen) -> int:
 def test_ctrl_c_stops_a_grid_and_records_nothing(committed: dict) -> None:
     root = committed["root"]
     grid = _start(committed, "interrupted", "local", committed["env"])
-    stage = _wait_for_stage(root, "pretrain", grid)  # its shared pretraining
+    stage = _wait_for_stage(root, "experts", grid)
     os.killpg(grid.pid, signal.SIGINT)
     assert grid.wait(120) != 0
     assert "interrupted" in (committed["files"] / "interrupted.out").read_text()
@@ -207,3 +209,8 @@ def test_the_same_grid_runs_on_slurm(committed: dict, slurm_conf: Path) -> None:
     _check_grid(committed, "slurm", grid.wait(900))
     jobs = list((committed["root"] / ".dvc/tmp/grid/slurm/slurm").glob("*.err"))
     assert len(jobs) >= 2  # the workers ran as SLURM jobs
+    # the report reads both grids' records: a sweep table each
+    root = committed["root"]
+    check(execute([DVC, "repro", "-s", "report"], root, committed["env"]))
+    sweeps = table_page(root / "reports/sweeps.md")
+    assert all(f"| {grid}-{name} |" in sweeps for grid in ("local", "slurm") for name in NAMES)
