@@ -19,7 +19,7 @@ from tests import slurm
 from tests.pipeline import DVC, check, execute, mlflow_runs, table_page
 
 GIT = ["git", "-c", "user.name=amend-tests", "-c", "user.email=tests@amend.invalid"]
-NAMES = ["alpha0.25-univ-s0", "alpha0.75-univ-s0"]  # the tiny run has α = 0.5
+NAMES = ["alpha0.0-univ-s0", "alpha1.0-univ-s0"]  # the tiny run has α 0.5, the record test 0.25
 
 
 def _grid(name: str) -> dict:
@@ -27,7 +27,7 @@ def _grid(name: str) -> dict:
     fails."""
     return {
         "name": name,
-        "params": {"expert.alpha": [0.25, 0.75]},
+        "params": {"expert.alpha": [0.0, 1.0]},
         "experiments": [{"name": "broken", "targets": ["no-such-stage"]}],
         "folds": ["univ"],
         "seeds": [0],
@@ -132,7 +132,7 @@ def _check_grid(committed: dict, name: str, code: int) -> None:
     index = yaml.safe_load((root / "experiments/index.yaml").read_text())
     sweep = index["sweeps"][f"{name}-alpha"]  # in the order they finished
     assert sweep["key"] == "expert.alpha" and sorted(sweep["records"]) == names
-    for alpha, record in zip((0.25, 0.75), names, strict=True):
+    for alpha, record in zip((0.0, 1.0), names, strict=True):
         meta = yaml.safe_load((root / "experiments" / record / "record.yaml").read_text())
         assert meta["params"] == {"expert.alpha": alpha}
         assert meta["targets"] == ["evaluate@univ"]
@@ -145,7 +145,7 @@ def _check_grid(committed: dict, name: str, code: int) -> None:
             for r in runs
             if r.data.tags.get("amend.dvc_exp") == record and r.info.status == "FINISHED"
         }
-        assert {"experts@univ/expert0", "evaluate@univ"} <= stages, record
+        assert "evaluate@univ" in stages, record  # its outputs are never in the run-cache
     assert (
         check(
             execute(
@@ -179,7 +179,7 @@ def _wait_for_stage(root: Path, stage: str, grid: subprocess.Popen) -> int:
 def test_ctrl_c_stops_a_grid_and_records_nothing(committed: dict) -> None:
     root = committed["root"]
     grid = _start(committed, "interrupted", "local", committed["env"])
-    stage = _wait_for_stage(root, "experts", grid)
+    stage = _wait_for_stage(root, "evaluate", grid)  # the local grid's experts are cached
     os.killpg(grid.pid, signal.SIGINT)
     assert grid.wait(120) != 0
     assert "interrupted" in (committed["files"] / "interrupted.out").read_text()
