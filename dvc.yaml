@@ -391,19 +391,214 @@ stages:
         - metrics/folds/${item}/amend.npz:
             cache: false
 
+  # Table IV and the router diagnostics (docs/beyond.md): stages of beyond.folds only
+  weighted:
+    foreach: ${beyond.folds}
+    do:
+      cmd: >-
+        python -m stages.weighted --fold ${item} --data data/folds/${item}
+        --model models/weighted/${item}.pt --metrics metrics/folds/${item}/weighted.json
+        --errors metrics/folds/${item}/weighted.npz --choice metrics/beyond/${item}/weighted.json
+        --plots plots/weighted/${item}
+      deps:
+        - data/folds/${item}
+        - stages/weighted.py
+        - stages/common.py
+        - amend/config.py
+        - amend/beyond
+        - amend/data/batches.py
+        - amend/models
+        - amend/train.py
+        - amend/metrics.py
+        - amend/io.py
+        - amend/losses.py
+      params:
+        - seed
+        - data.augment_rotation_deg
+        - backbone
+        - train
+        - beyond.weighted
+      outs:
+        - models/weighted/${item}.pt
+        - metrics/folds/${item}/weighted.npz:
+            cache: false
+      metrics:
+        - metrics/folds/${item}/weighted.json:
+            cache: false
+        - metrics/beyond/${item}/weighted.json:
+            cache: false
+      plots:
+        - plots/weighted/${item}:
+            cache: false
+
+  ensemble:
+    foreach: ${beyond.folds}
+    do:
+      cmd: >-
+        python -m stages.ensemble --fold ${item} --data data/folds/${item}
+        --experts models/experts/${item} --teacher models/ensemble/${item}.npz
+        --metrics metrics/folds/${item}/ensemble.json --errors metrics/folds/${item}/ensemble.npz
+      deps:
+        - data/folds/${item}
+        - models/experts/${item}
+        - stages/ensemble.py
+        - stages/common.py
+        - amend/config.py
+        - amend/beyond
+        - amend/data/batches.py
+        - amend/models
+        - amend/train.py
+        - amend/metrics.py
+        - amend/io.py
+        - amend/moe/experts.py
+      params:
+        - cluster.n_clusters
+        - backbone.n_hypotheses
+        - train.eval_batch_size
+        - beyond.ensemble
+      outs:
+        - models/ensemble/${item}.npz
+        - metrics/folds/${item}/ensemble.npz:
+            cache: false
+      metrics:
+        - metrics/folds/${item}/ensemble.json:
+            cache: false
+
+  distill:
+    foreach: ${beyond.folds}
+    do:
+      cmd: >-
+        python -m stages.distill --fold ${item} --data data/folds/${item}
+        --teacher models/ensemble/${item}.npz --model models/distill/${item}.pt
+        --metrics metrics/folds/${item}/distilled.json
+        --errors metrics/folds/${item}/distilled.npz --plots plots/distill/${item}.csv
+      deps:
+        - data/folds/${item}
+        - models/ensemble/${item}.npz
+        - stages/distill.py
+        - stages/common.py
+        - amend/config.py
+        - amend/beyond
+        - amend/data/batches.py
+        - amend/models
+        - amend/train.py
+        - amend/metrics.py
+        - amend/io.py
+        - amend/pipeline.py
+        - amend/losses.py
+      params:
+        - seed
+        - data.augment_rotation_deg
+        - backbone
+        - train
+        - beyond.distill
+      outs:
+        - models/distill/${item}.pt
+        - metrics/folds/${item}/distilled.npz:
+            cache: false
+      metrics:
+        - metrics/folds/${item}/distilled.json:
+            cache: false
+      plots:
+        - plots/distill/${item}.csv:
+            cache: false
+            x: epoch
+            y: val_fde
+
+  soft-router:
+    foreach: ${beyond.folds}
+    do:
+      cmd: >-
+        python -m stages.soft_router --fold ${item} --data data/folds/${item}
+        --pretrained models/pretrain/${item}.pt --experts models/experts/${item}
+        --ranking models/rank/${item}.npz --out models/soft_router/${item}.pt
+        --metrics metrics/folds/${item}/soft_router.json
+        --errors metrics/folds/${item}/soft_router.npz
+        --choice metrics/beyond/${item}/soft_router.json --plots plots/soft_router/${item}
+      deps:
+        - data/folds/${item}
+        - models/pretrain/${item}.pt
+        - models/experts/${item}
+        - models/rank/${item}.npz
+        - stages/soft_router.py
+        - stages/common.py
+        - amend/config.py
+        - amend/beyond
+        - amend/data/batches.py
+        - amend/models
+        - amend/train.py
+        - amend/metrics.py
+        - amend/io.py
+        - amend/moe/experts.py
+        - amend/moe/ranking.py
+        - amend/moe/router.py
+      params:
+        - seed
+        - train
+        - cluster.n_clusters
+        - beyond.soft_router
+      outs:
+        - models/soft_router/${item}.pt
+        - metrics/folds/${item}/soft_router.npz:
+            cache: false
+      metrics:
+        - metrics/folds/${item}/soft_router.json:
+            cache: false
+        - metrics/beyond/${item}/soft_router.json:
+            cache: false
+      plots:
+        - plots/soft_router/${item}:
+            cache: false
+
+  diagnose:
+    foreach: ${beyond.folds}
+    do:
+      cmd: >-
+        python -m stages.diagnose --fold ${item} --data data/folds/${item}
+        --pretrained models/pretrain/${item}.pt --clusters models/cluster/${item}.npz
+        --ranking models/rank/${item}.npz --metrics metrics/beyond/${item}/diagnose.json
+        --labels metrics/beyond/${item}/labels.npz
+      deps:
+        - data/folds/${item}
+        - models/pretrain/${item}.pt
+        - models/cluster/${item}.npz
+        - models/rank/${item}.npz
+        - stages/diagnose.py
+        - stages/common.py
+        - amend/config.py
+        - amend/beyond
+        - amend/data/batches.py
+        - amend/models
+        - amend/train.py
+        - amend/metrics.py
+        - amend/io.py
+        - amend/moe/clustering.py
+      params:
+        - seed
+        - train.eval_batch_size
+        - cluster.n_clusters
+      outs:
+        - metrics/beyond/${item}/labels.npz:
+            cache: false
+      metrics:
+        - metrics/beyond/${item}/diagnose.json:
+            cache: false
+
   report:
     # Always runs (cheap), so the summary reaches MLflow even when every upstream stage
     # was restored from DVC's run cache.
     always_changed: true
     cmd: >-
       python -m stages.report --folds metrics/folds --matrices metrics/expert_cluster
-      --experiments experiments --plots plots --summary metrics/summary.json
+      --experiments experiments --plots plots --costs metrics/inference_cost.json
+      --summary metrics/summary.json
       --reports reports
     deps:
       - metrics/folds
       - metrics/expert_cluster
       - experiments
       - plots
+      - metrics/inference_cost.json
       - stages/report.py
       - stages/common.py
       - amend/config.py

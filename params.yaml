@@ -59,5 +59,12 @@ fend:  # DESIGN §7: FEND re-implemented on ETH-UCY (fend-autoencoder -> fend-cl
   epochs: 25
   train: {lr: 3.0e-3, lr_decay: 0.9999}  # FEND's schedule: train keys it changes
 
+beyond:  # Table IV and the router diagnostics (docs/beyond.md): off until folds are listed
+  folds: []  # e.g. [univ]: its stages (weighted, ensemble, distill, soft-router, diagnose) run there
+  weighted: {betas: [1.0, 3.0]}  # a. loss weight 1 + beta x difficulty percentile; beta chosen on val
+  ensemble: {iterations: 10}  # b. the C experts' C x 20 hypotheses -> 20 by K-means on endpoints
+  distill: {weight: 1.0}  # c. one backbone: EWTA loss + weight x coverage of the ensemble's 20
+  soft_router: {temperatures_m: [0.1, 0.5]}  # d. targets softmax(-minFDE / tau); tau chosen on val
+
 tracking:
   experiment: amend

@@ -151,6 +151,59 @@ class FendConfig(_Section):
         return self
 
 
+class WeightedConfig(_Section):
+    """Table IV a: EWTA trained with per-sample loss weights 1 + β × the training sample's
+    Kalman-difficulty percentile (0 easiest, 1 hardest); β chosen on validation."""
+
+    betas: list[float] = Field(default_factory=lambda: [1.0, 3.0], min_length=1)
+
+    @model_validator(mode="after")
+    def _non_negative(self) -> WeightedConfig:
+        if min(self.betas) < 0:
+            raise ValueError(f"beyond.weighted.betas: each must be >= 0, got {self.betas}")
+        return self
+
+
+class EnsembleConfig(_Section):
+    """Table IV b: the C experts' pooled C × K hypotheses reduced to K by K-means on their
+    endpoints (``iterations`` Lloyd steps)."""
+
+    iterations: int = Field(10, ge=1)
+
+
+class DistillConfig(_Section):
+    """Table IV c: one backbone trained from scratch, as the backbone is, on EWTA's loss
+    plus ``weight`` × its coverage of the ensemble's K hypotheses."""
+
+    weight: float = Field(1.0, ge=0)
+
+
+class SoftRouterConfig(_Section):
+    """Table IV d: the router trained on soft targets softmax(−minFDE_c / τ) over the
+    experts, τ (metres) chosen on validation."""
+
+    temperatures_m: list[float] = Field(default_factory=lambda: [0.1, 0.5], min_length=1)
+
+    @model_validator(mode="after")
+    def _positive(self) -> SoftRouterConfig:
+        if min(self.temperatures_m) <= 0:
+            raise ValueError(
+                f"beyond.soft_router.temperatures_m: each must be > 0, got {self.temperatures_m}"
+            )
+        return self
+
+
+class BeyondConfig(_Section):
+    """Table IV: long-tail methods beyond the paper and the router diagnostics, run on
+    ``folds`` only (a subset of the top-level ``folds``; [] = none, the paper's DAG)."""
+
+    folds: list[Fold] = []
+    weighted: WeightedConfig = WeightedConfig()
+    ensemble: EnsembleConfig = EnsembleConfig()
+    distill: DistillConfig = DistillConfig()
+    soft_router: SoftRouterConfig = SoftRouterConfig()
+
+
 class TrackingConfig(_Section):
     experiment: str = Field("amend", min_length=1)
 
@@ -166,7 +219,14 @@ class Params(_Section):
     route: RouteConfig = RouteConfig()
     baselines: BaselinesConfig = BaselinesConfig()
     fend: FendConfig = FendConfig()
+    beyond: BeyondConfig = BeyondConfig()
     tracking: TrackingConfig = TrackingConfig()
+
+    @model_validator(mode="after")
+    def _beyond_folds_are_folds(self) -> Params:
+        if extra := [fold for fold in self.beyond.folds if fold not in self.folds]:
+            raise ValueError(f"beyond.folds: {extra} not in folds {self.folds}")
+        return self
 
 
 def _allowed_keys(loc: tuple, model: type[BaseModel]) -> list[str]:

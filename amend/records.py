@@ -3,7 +3,8 @@
 A record ``experiments/<name>/`` holds ``record.yaml`` (the metadata: name, DVC experiment
 revision, baseline commit, the params set, targets, start and end), ``summary.json``,
 ``folds/<fold>/<method>.json`` and ``.npz``, ``val/<fold>.json``,
-``expert_cluster/<fold>.csv`` and ``plots/`` (learning curves) of the folds it ran; a
+``expert_cluster/<fold>.csv``, ``beyond/<fold>/`` (Table IV's choices and diagnostics) and
+``plots/`` (learning curves) of the folds it ran; a
 record migrated from before the exporter has ``migrated_from`` in its metadata and keeps
 the ``timings.md`` page of its learning curves instead of ``plots/``.
 ``experiments/index.yaml`` declares which records each report page reads (``Index``).
@@ -18,7 +19,7 @@ from pydantic import BaseModel, ConfigDict, ValidationError, field_validator
 
 from amend.config import FOLDS
 from amend.errors import InputError
-from amend.io import atomic_path, load_errors, read_json
+from amend.io import atomic_path, load_arrays, load_errors, read_json
 
 INDEX = "index.yaml"
 METADATA = "record.yaml"
@@ -54,6 +55,7 @@ class Index(BaseModel):
     sweeps: dict[str, Sweep] = {}
     seeds: dict[str, list[str]] = {}  # records that differ in seed only
     legacy: dict[str, dict[str, str]] = {}  # {fold: {method: record}}
+    beyond: dict[str, list[str]] = {}  # {fold: records of Table IV's stages, differing in seed}
 
     @field_validator("table2")
     @classmethod
@@ -64,6 +66,13 @@ class Index(BaseModel):
     @classmethod
     def _seeds_once(cls, groups: dict[str, list[str]]) -> dict[str, list[str]]:
         return {gid: _unique(names, f"seeds.{gid}") for gid, names in groups.items()}
+
+    @field_validator("beyond")
+    @classmethod
+    def _beyond_folds(cls, folds: dict[str, list[str]]) -> dict[str, list[str]]:
+        if unknown := sorted(set(folds) - set(FOLDS)):
+            raise ValueError(f"unknown folds {unknown}; expected some of {list(FOLDS)}")
+        return {fold: _unique(names, f"beyond.{fold}") for fold, names in folds.items()}
 
     @field_validator("legacy")
     @classmethod
@@ -79,6 +88,7 @@ class Index(BaseModel):
         names.update(n for sweep in self.sweeps.values() for n in sweep.records)
         names.update(n for group in self.seeds.values() for n in group)
         names.update(n for methods in self.legacy.values() for n in methods.values())
+        names.update(n for group in self.beyond.values() for n in group)
         return names
 
 
@@ -115,8 +125,9 @@ def save_index(folder: Path, index: Index, header: str) -> None:
 
 def load_record(folder: Path) -> dict:
     """A record: its folder, summary, metadata, and of the folds it ran the validation
-    metrics, test metrics and per-sample errors ({"path", "summary", "meta", "val",
-    "folds": {fold: {json path: payload}}, "errors": {fold: {npz path: contents}}})."""
+    metrics, test metrics, per-sample errors and Table IV's files ({"path", "summary",
+    "meta", "val", "folds": {fold: {json path: payload}}, "errors": {fold: {npz path:
+    contents}}, "beyond": {fold: {file name: payload or arrays}}})."""
     for name in ("summary.json", METADATA):
         if not (folder / name).is_file():
             raise RecordError(f"{folder}: no {name}")
@@ -130,8 +141,14 @@ def load_record(folder: Path) -> dict:
         fold: {str(f): load_errors(f) for f in sorted((folder / "folds" / fold).glob("*.npz"))}
         for fold in summary["n_test"]
     }
+    beyond = {
+        fold: {f.name: (read_json(f) if f.suffix == ".json" else load_arrays(f))
+               for f in sorted((folder / "beyond" / fold).glob("*.*"))}
+        for fold in summary["n_test"]
+    }  # fmt: skip
     return {
         "path": str(folder),
+        "beyond": beyond,
         "errors": errors,
         "summary": summary,
         "meta": yaml.safe_load((folder / METADATA).read_text()),

@@ -52,15 +52,14 @@ def this_run(args, params) -> Run:
 
 if __name__ == "__main__":
     args, params = parse_args(
-        __doc__, "folds", "matrices", "experiments", "plots", "summary", "reports"
+        __doc__, "folds", "matrices", "experiments", "plots", "costs", "summary", "reports"
     )
     index = load_index(args.experiments)
     records = {name: load_record(args.experiments / name) for name in sorted(index.names())}
     this = this_run(args, params)
     legacy = legacy_run(records, index.legacy, FIG2_FOLD)
-    inputs = Inputs(
-        this, legacy, records, index, learning_curves(args.plots, params.folds), params.seed
-    )
+    curves = learning_curves(args.plots, params.folds)
+    inputs = Inputs(this, legacy, records, index, curves, params.seed, read_json(args.costs))
     context = tracking(params)
     with stage_run(context, "report", None, {}):
         pages, figures = build(inputs)

@@ -20,6 +20,7 @@ from mlflow.tracking import MlflowClient  # noqa: E402
 VENV_BIN = Path(sys.executable).parent
 DVC = str(VENV_BIN / "dvc")
 COPIED = ["amend", "stages", "dvc.yaml", "params.yaml", ".dvcignore", ".gitignore"]
+COPIED += ["metrics/inference_cost.json"]
 COPIED_IF_PRESENT = [".dvc/config", "data/.gitignore", "experiments"]
 IGNORED = shutil.ignore_patterns("__pycache__", "*.pyc", "*.egg-info")
 
@@ -31,6 +32,7 @@ def copy_project(repo: Path, dest: Path) -> None:
         if source.is_dir():
             shutil.copytree(source, dest / name, ignore=IGNORED)
         else:
+            (dest / name).parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(source, dest / name)
     for name in COPIED_IF_PRESENT:
         source = repo / name
@@ -97,8 +99,9 @@ def reproduced(project: dict) -> dict:
 
 @pytest.fixture(scope="session")
 def amend_run(reproduced: dict) -> dict:
-    """The whole DAG on univ, the fold of the smallest training split (13933 samples, a
-    third of the others'): one epoch per training, C = 2 (edits params: tests last)."""
+    """The whole DAG (``dvc repro``) on univ, the fold of the smallest training split (13933
+    samples, a third of the others'): one epoch per training, C = 2, Table IV's stages
+    (edits params: tests last)."""
     root, env = reproduced["root"], reproduced["env"]
     params = yaml.safe_load((root / "params.yaml").read_text())
     params["folds"] = ["univ"]
@@ -109,6 +112,7 @@ def amend_run(reproduced: dict) -> dict:
     params["baselines"]["methods"] = ["contrastive"]
     params["fend"].update(granularities=[2, 3], n_init=1, epochs=1, autoencoder_samples=512)
     params["fend"]["autoencoder_train"] = {"max_steps": 1, "batch_size": 256}
+    params["beyond"]["folds"] = ["univ"]  # Table IV's stages and the router diagnostics
     (root / "params.yaml").write_text(yaml.safe_dump(params))
-    result = check(execute([DVC, "repro", "report"], root, env, timeout=900))
+    result = check(execute([DVC, "repro"], root, env, timeout=900))
     return {**reproduced, "params": params, "stdout": result.stdout}

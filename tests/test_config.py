@@ -99,6 +99,10 @@ def test_a_config_error_is_an_input_error() -> None:
         ({"baselines": {"methods": []}}, "baselines.methods"),
         ({"backbone": {"name": "lstm"}}, "backbone.name"),
         ({"fend": {"granularities": [20, 1]}}, "fend.granularities"),
+        ({"folds": ["eth"], "beyond": {"folds": ["univ"]}}, "beyond.folds"),  # not a run fold
+        ({"beyond": {"weighted": {"betas": [-1.0]}}}, "beyond.weighted.betas"),
+        ({"beyond": {"soft_router": {"temperatures_m": [0]}}}, "beyond.soft_router.temperatures_m"),
+        ({"beyond": {"ensemble": {"iterations": 0}}}, "beyond.ensemble.iterations"),
         ({"fend": {"autoencoder_train": {"max_steps": 0}}}, "fend.autoencoder_train.max_steps"),
         ({"baselines": {"methods": ["contrastive"], "train": {}}}, "baselines.train.contrastive"),
         (

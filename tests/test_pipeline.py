@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+import torch
 import yaml
 
 from amend.data.raw import SCENES
@@ -287,6 +288,52 @@ def test_amend_stages_through_dvc(amend_run: dict) -> None:
     for page in ("table2_legacy.md", "table3_legacy.md", "intervals_legacy.md"):
         assert "LEAKING" in (root / "reports" / page).read_text(), page
     assert (root / "reports/fig2_radar_legacy.png").stat().st_size > 0
+
+
+BEYOND_METHODS = {"weighted": "weighted", "ensemble": "ensemble", "distill": "distilled"}
+BEYOND_METHODS["soft-router"] = "soft_router"
+
+
+@pytest.mark.slow
+def test_beyond_stages_through_dvc(amend_run: dict) -> None:
+    import json
+
+    from amend.io import load_errors
+
+    root, params = amend_run["root"], amend_run["params"]
+    ewta = json.loads((root / "metrics/folds/univ/ewta.json").read_text())
+    _, ewta_errors = load_errors(root / "metrics/folds/univ/ewta.npz")
+    for stage, method in BEYOND_METHODS.items():
+        assert f"Running stage '{stage}@univ'" in amend_run["stdout"], stage
+        fold = json.loads((root / f"metrics/folds/univ/{method}.json").read_text())
+        assert set(fold) == {"n_test", method} and fold["n_test"] == ewta["n_test"]
+        difficulty, errors = load_errors(root / f"metrics/folds/univ/{method}.npz")
+        assert errors[method][1].mean().item() == pytest.approx(fold[method]["all"]["fde"])
+        assert not torch.equal(errors[method][1], ewta_errors["ewta"][1])  # another model
+    with (
+        np.load(root / "models/ensemble/univ.npz") as teacher,
+        np.load(root / "data/folds/univ/train.npz") as train,
+    ):
+        assert teacher["train"].shape == (len(train["frame"]), 20, 12, 2)
+    choices = {
+        "weighted": ("chosen_beta", params["beyond"]["weighted"]["betas"]),
+        "soft_router": ("chosen_tau_m", params["beyond"]["soft_router"]["temperatures_m"]),
+    }
+    for name, (key, candidates) in choices.items():
+        choice = json.loads((root / f"metrics/beyond/univ/{name}.json").read_text())
+        scores = {float(c): s for c, s in choice["val_top5_score"].items()}
+        assert set(scores) == set(candidates) and choice[key] == min(scores, key=scores.get)
+    diagnose = json.loads((root / "metrics/beyond/univ/diagnose.json").read_text())
+    assert diagnose["n_experts"] == 2
+    for features in ("latent", "past"):
+        assert all(0 <= v <= 1 for v in diagnose["learnability"][features].values())
+    gap = diagnose["train_gap_m"]
+    assert 0 <= gap["q10"] <= gap["q50"] <= gap["q90"] and 0 <= gap["below_0.1m"] <= 1
+    with (
+        np.load(root / "metrics/beyond/univ/labels.npz") as labels,
+        np.load(root / "models/rank/univ.npz") as rank,
+    ):
+        assert np.array_equal(labels["val_c_best"], rank["val_c_best"])
 
 
 @pytest.mark.slow

@@ -71,13 +71,14 @@ def test_adding_to_the_index_declares_groups_once_and_keeps_the_header(tmp_path)
     _index(tmp_path, {"table2": ["old"]})
     new = _record(tmp_path, "legacy-eth", derivative="central")
     add_to_index(tmp_path, new, ["legacy", "table2", "sweeps/alpha-eth"], "expert.alpha")
-    add_to_index(tmp_path, new, ["legacy", "table2"], None)  # again: nothing doubles
+    add_to_index(tmp_path, new, ["legacy", "table2", "beyond/eth"], None)  # again: no doubles
     text = (tmp_path / "index.yaml").read_text()
     assert text.startswith("# groups\n")
     index = load_index(tmp_path)
     assert index.table2 == ["old", "legacy-eth"]
     assert index.legacy == {"eth": {"ewta": "legacy-eth"}}
     assert index.sweeps["alpha-eth"].key == "expert.alpha"
+    assert index.beyond == {"eth": ["legacy-eth"]}
     with pytest.raises(RecordError, match="--into sweeps/alpha-eth: needs --key expert.alpha"):
         add_to_index(tmp_path, new, ["sweeps/alpha-eth"], "cluster.n_clusters")
     with pytest.raises(RecordError, match="--into tables: expected table2"):
@@ -92,6 +93,7 @@ def test_changed_params_and_where_files_go():
     assert destination(Path("metrics/folds/eth/amend.json")) == Path("folds/eth/amend.json")
     assert destination(Path("metrics/expert_cluster/eth.csv")) == Path("expert_cluster/eth.csv")
     assert destination(Path("metrics/val/eth.json")) == Path("val/eth.json")
+    assert destination(Path("metrics/beyond/eth/labels.npz")) == Path("beyond/eth/labels.npz")
     assert destination(Path("plots/pretrain/eth.csv")) == Path("plots/pretrain/eth.csv")
 
 

@@ -14,8 +14,9 @@ params that differ from the baseline's, targets, start and end). It is written u
 temporary name, then renamed; a record of the same name is replaced.
 
 GROUP adds the record to ``experiments/index.yaml``: ``table2``, ``sweeps/<id>`` (with
-``--key``, the swept parameter), ``seeds/<id>``, or ``legacy`` (each method file of each
-of its folds becomes that fold's legacy source).
+``--key``, the swept parameter), ``seeds/<id>``, ``beyond/<fold>`` (Table IV's seeds of a
+fold), or ``legacy`` (each method file of each of its folds becomes that fold's legacy
+source).
 """
 
 from __future__ import annotations
@@ -76,6 +77,7 @@ def record_files(worktree: Path, folds: list[str]) -> list[Path]:
     patterns = [f"metrics/folds/{fold}/*" for fold in folds]
     patterns += [f"metrics/val/{fold}.json" for fold in folds]
     patterns += [f"metrics/expert_cluster/{fold}.csv" for fold in folds]
+    patterns += [f"metrics/beyond/{fold}/*" for fold in folds]
     patterns += [
         "plots/" + pattern.format(fold=fold, method="*")
         for fold in folds
@@ -193,11 +195,16 @@ def add_to_index(folder: Path, record: Path, groups: list[str], key: str | None)
             if key is None or sweep["key"] != key:
                 raise RecordError(f"--into {group}: needs --key {sweep['key'] or '<param>'}")
             sweep["records"] += [name] if name not in sweep["records"] else []
+        elif kind == "beyond" and gid:
+            members = index["beyond"].setdefault(gid, [])
+            members += [name] if name not in members else []
         elif kind == "legacy":
             for method_file in sorted((record / "folds").glob("*/*.json")):
                 index["legacy"].setdefault(method_file.parent.name, {})[method_file.stem] = name
         else:
-            raise RecordError(f"--into {group}: expected table2, sweeps/<id>, seeds/<id> or legacy")
+            raise RecordError(
+                f"--into {group}: expected table2, sweeps/<id>, seeds/<id>, beyond/<fold> or legacy"
+            )
     index["sweeps"] = {gid: Sweep(**s) for gid, s in index["sweeps"].items()}
     save_index(folder, Index(**index), header)
     load_index(folder)

@@ -19,6 +19,10 @@ METHOD_NAMES = {
     "amend_cluster": "AMEND, cluster-based routing (eq. 3)",
     "amend_random": "AMEND, random routing",
     "amend_oracle": "AMEND, oracle routing (upper bound)",
+    "weighted": "EWTA, difficulty-weighted loss (IV a)",
+    "ensemble": "C experts' ensemble, reduced to 20 (IV b)",
+    "distilled": "EWTA distilled from the ensemble (IV c)",
+    "soft_router": "AMEND, soft-target router (IV d)",
 }
 TABLE1_METHODS = ("trajectron", "ewta", "contrastive", "fend", "amend")  # variants: Table II
 ROUTING = "routing_accuracy"  # the Table III block of a fold's metrics: {selection: {ade, fde}}

@@ -13,7 +13,7 @@ from matplotlib.figure import Figure
 from amend.figures import expert_radar, placeholder, sweep_figure
 from amend.io import read_csv
 from amend.records import Index
-from amend.report import studies, tables, timings
+from amend.report import beyond, studies, tables, timings
 from amend.report.intervals import intervals_page
 from amend.report.run import Run, merge_errors
 
@@ -22,7 +22,8 @@ from amend.report.run import Run, merge_errors
 class Inputs:
     """What the pages read: this workspace's run and the legacy protocol's, the indexed
     experiment records ({name: ``records.load_record``}) and their index, this run's
-    learning curves ({(stage, fold): curves}) and the bootstrap seed."""
+    learning curves ({(stage, fold): curves}), the bootstrap seed and the inference
+    samples/s of ``benchmarks/inference_cost.py`` ({method: samples/s})."""
 
     this: Run
     legacy: Run
@@ -30,6 +31,7 @@ class Inputs:
     index: Index
     curves: dict[tuple[str, str], list[pd.DataFrame]]
     seed: int
+    costs: dict[str, float]
 
     def summaries(self, names: list[str]) -> dict[str, dict]:
         return {name: self.records[name]["summary"] for name in names}
@@ -80,6 +82,12 @@ def _seed_errors(inputs: Inputs) -> dict[str, list[tuple]]:
     return groups
 
 
+def _beyond_groups(inputs: Inputs) -> dict[str, list[dict]]:
+    return {fold: [inputs.records[n] for n in names] for fold, names in inputs.index.beyond.items()}
+
+
+COSTS_SOURCE = "`benchmarks/inference_cost.py --out metrics/inference_cost.json`"
+
 PAGES: dict[str, Callable[[Inputs], str]] = {
     "table1.md": lambda i: tables.table1_page(i.this),
     "table1_legacy.md": _legacy("Table I", lambda i, run: tables.table1_page(run)),
@@ -98,6 +106,12 @@ PAGES: dict[str, Callable[[Inputs], str]] = {
         studies.seed_oracle_table(_seed_errors(i))
     ),
     "timings.md": lambda i: timings.timings_page(timings.training_minutes(i.curves)),
+    "table4.md": lambda i: beyond.table4_page(
+        beyond.table4(_beyond_groups(i), i.costs, i.seed), COSTS_SOURCE
+    ),
+    "router_diagnostics.md": lambda i: beyond.diagnostics_page(
+        beyond.diagnostics_tables(_beyond_groups(i))
+    ),
 }
 
 

@@ -25,7 +25,7 @@ def test_every_registered_page_builds_from_the_committed_records():
     index = load_index(folder)
     records = {name: load_record(folder / name) for name in index.names()}
     legacy = legacy_run(records, index.legacy, "hotel")
-    inputs = Inputs(legacy, legacy, records, index, {}, seed=0)
+    inputs = Inputs(legacy, legacy, records, index, {}, seed=0, costs={})
     pages, figures = build(inputs)
     assert set(pages) == set(PAGES) and set(figures) == set(FIGURES)
     assert all(text.startswith("# ") for text in pages.values())

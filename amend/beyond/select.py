@@ -1,0 +1,20 @@
+"""The one validation score Table IV's methods choose their settings by."""
+
+from __future__ import annotations
+
+import torch
+
+from amend.metrics import tail_table
+
+CHOICE_ROW = "top5"  # as reports/sweeps.md chooses α: validation Top 5 % minADE + minFDE
+
+
+def tail_score(ade: torch.Tensor, fde: torch.Tensor, difficulty: torch.Tensor) -> float:
+    """Validation Top 5 % minADE + minFDE (m): the lower, the better the tail."""
+    block = tail_table(ade, fde, difficulty)[CHOICE_ROW]
+    return block["ade"] + block["fde"]
+
+
+def best(scores: dict[float, float]) -> float:
+    """The candidate with the lowest score (ties: the first listed)."""
+    return min(scores, key=scores.__getitem__)
