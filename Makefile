@@ -5,7 +5,7 @@ export PATH := $(CURDIR)/$(VENV)/bin:$(PATH)
 export MLFLOW_DISABLE_TELEMETRY := true
 export DVC_NO_ANALYTICS := true
 
-.PHONY: setup reproduce fold readme mlflow experiment grid sweep seeds legacy basis-trajectory test lint
+.PHONY: setup reproduce fold readme mlflow experiment grid sweep seeds beyond legacy basis-trajectory test lint
 
 $(VENV)/.installed: pyproject.toml
 	python3 -m venv $(VENV)
@@ -77,6 +77,18 @@ seeds:
 	for seed in 0 1 2; do \
 		$(MAKE) experiment NAME=seed-$$seed-$(FOLD) SET="-S seed=$$seed -S 'folds=[$(FOLD)]'" \
 			TARGETS="evaluate@$(FOLD)" INTO="seeds/$(FOLD)" || exit 1; \
+	done
+
+# `make beyond FOLD=univ [SEEDS="0 1 2"]`: Table IV's methods and the router diagnostics on
+# FOLD beside AMEND and EWTA, one experiment beyond-FOLD-s<seed> per seed, the group
+# beyond/FOLD (reports/table4.md, reports/router_diagnostics.md; docs/beyond.md).
+BEYOND_STAGES := evaluate weighted ensemble distill soft-router diagnose
+beyond:
+	test -n "$(FOLD)" || { echo "make beyond needs FOLD=<fold>"; exit 1; }
+	for seed in $(or $(SEEDS),0 1 2); do \
+		$(MAKE) experiment NAME=beyond-$(FOLD)-s$$seed INTO="beyond/$(FOLD)" \
+			SET="-S seed=$$seed -S 'folds=[$(FOLD)]' -S 'beyond.folds=[$(FOLD)]'" \
+			TARGETS="$(foreach stage,$(BEYOND_STAGES),$(stage)@$(FOLD))" || exit 1; \
 	done
 
 # The legacy (leaking) protocol of one fold: `make legacy FOLD=eth` (experiment

@@ -119,3 +119,6 @@ legacy:
     contrastive: legacy-central-zara2
     fend: legacy-central-zara2-fend
     trajectron: legacy-central-zara2-trajectron
+beyond:
+  univ:
+  - beyond-univ-s0

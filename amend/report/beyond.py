@@ -38,41 +38,45 @@ def _interval(delta: float, replicates: torch.Tensor) -> str:
 
 
 def table4(groups: dict[str, list[dict]], costs: dict[str, float], seed: int) -> pd.DataFrame:
-    """Per fold, each method's test minFDE (m): mean ± std (ddof 1) over the seed records;
-    the difference to EWTA, mean over seeds, with its paired 95 % bootstrap interval (every
-    seed's and method's errors resampled alike, each replicate the mean over the seeds);
-    the Top k % ratios to EWTA, inference samples/s (``costs``), and the goal: every
-    Top k % ratio <= 0.9, All not resolvably worse (interval reaching 0 or below), and at
-    most 1.2 x EWTA's inference time."""
+    """Per fold, each method's test minFDE (m): mean ± std (ddof 1) over the seed records
+    that hold it; the difference to EWTA over the same seeds, with its paired 95 %
+    bootstrap interval (every seed's and method's errors resampled alike, each replicate
+    the mean over those seeds); the Top k % ratios to EWTA, inference samples/s
+    (``costs``), and the goal: every Top k % ratio <= 0.9, All not resolvably worse
+    (interval reaching 0 or below), and at most 1.2 x EWTA's inference time."""
     records = []
     for fold, group in groups.items():
         difficulty, seeds = _seed_errors(group, fold)
-        present = [m for m in TABLE4_METHODS if all(m in errors for errors in seeds)]
-        if "ewta" not in present:
+        if any("ewta" not in errors for errors in seeds):
             raise ValueError(f"index beyond.{fold}: a record has no EWTA errors")
+        tails = [{m: tail_table(*e[m], difficulty) for m in e} for e in seeds]
         boot = [bootstrap_tails(e, difficulty, BOOTSTRAP_RESAMPLES, seed) for e in seeds]
-        point, replicate = {}, {}
-        for m in present:
-            point[m] = {
-                row: np.array([tail_table(*e[m], difficulty)[row]["fde"] for e in seeds])
+        for m in (m for m in TABLE4_METHODS if any(m in e for e in seeds)):
+            mine = [i for i, e in enumerate(seeds) if m in e]
+            values = {
+                method: {
+                    row: np.array([tails[i][method][row]["fde"] for i in mine])
+                    for row in TABLE4_ROWS
+                }
+                for method in (m, "ewta")
+            }  # (S,) over the seeds that hold m
+            mean = {row: values[m][row].mean() for row in TABLE4_ROWS}
+            base = {row: values["ewta"][row].mean() for row in TABLE4_ROWS}
+            delta = {
+                row: torch.stack(
+                    [boot[i][m][row]["fde"] - boot[i]["ewta"][row]["fde"] for i in mine]
+                ).mean(0)
                 for row in TABLE4_ROWS
-            }  # (S,)
-            replicate[m] = {
-                row: torch.stack([b[m][row]["fde"] for b in boot]).mean(0) for row in TABLE4_ROWS
-            }  # (R,) replicates of the mean over seeds
-        for m in present:
-            mean = {row: point[m][row].mean() for row in TABLE4_ROWS}
-            base = {row: point["ewta"][row].mean() for row in TABLE4_ROWS}
-            cells = {row: _spread(point[m][row], 2) for row in TABLE4_ROWS}
-            delta = {row: replicate[m][row] - replicate["ewta"][row] for row in TABLE4_ROWS}
+            }  # (R,) replicates of the mean paired difference over the seeds
             ratios = [mean[row] / base[row] for row in TAIL_ROWS]
             speed = costs.get(m)
             cost_ok = speed is not None and costs.get("ewta", 0) / speed <= COST_LIMIT
             all_ok = percentile_interval(delta["all"])[0] <= 0
             goal = max(ratios) <= GOAL_RATIO and all_ok and cost_ok
             records.append({
-                "fold": fold, "method": METHOD_NAMES.get(m, m), "seeds": str(len(seeds)),
-                **{f"{row} minFDE": cells[row] for row in TABLE4_ROWS},
+                "fold": fold, "method": METHOD_NAMES.get(m, m),
+                "seeds": ", ".join(str(group[i]["summary"]["setup"]["seed"]) for i in mine),
+                **{f"{row} minFDE": _spread(values[m][row], 2) for row in TABLE4_ROWS},
                 **({} if m == "ewta" else {
                     f"Δ {row}": _interval(mean[row] - base[row], delta[row]) for row in TABLE4_ROWS
                 }),
@@ -107,9 +111,10 @@ def table4_page(table: pd.DataFrame, costs_source: str) -> str:
 
 
 def _spread(values, digits: int) -> str:
-    """mean ± sample std (ddof 1; 0 for one value) to ``digits`` decimals."""
-    std = np.std(values, ddof=1) if len(values) > 1 else 0.0
-    return f"{np.mean(values):.{digits}f}±{std:.{digits}f}"
+    """mean ± sample std (ddof 1) to ``digits`` decimals; one value alone."""
+    if len(values) == 1:
+        return f"{values[0]:.{digits}f}"
+    return f"{np.mean(values):.{digits}f}±{np.std(values, ddof=1):.{digits}f}"
 
 
 def diagnostics_tables(groups: dict[str, list[dict]]) -> dict[str, pd.DataFrame]:

@@ -25,6 +25,7 @@ def _record(seed: int) -> dict:
     learnt = {"logistic": 0.4 + 0.1 * seed, "boosting": 0.5, "majority": 0.45}
     return {
         "path": f"experiments/s{seed}",
+        "summary": {"setup": {"seed": seed}},
         "errors": {"univ": {"ewta.npz": (DIFFICULTY, errors)}},
         "beyond": {"univ": {
             "diagnose.json": {
@@ -55,7 +56,17 @@ def test_table4_cells_differences_and_the_goal():
     assert distilled["goal"] == "no"  # All is worse
     page = re.sub(r" *\| *", " | ", table4_page(raw, "the benchmark"))
     assert page.startswith("# Table IV")
-    assert "| univ | EWTA, difficulty-weighted loss (IV a) | 2 | 1.20±0.57 |" in page
+    assert "| univ | EWTA, difficulty-weighted loss (IV a) | 0, 1 | 1.20±0.57 |" in page
+
+
+def test_a_method_missing_from_a_seed_is_compared_on_the_seeds_that_hold_it():
+    second = _record(1)
+    del second["errors"]["univ"]["ewta.npz"][1]["weighted"]
+    table = table4({"univ": [_record(0), second]}, COSTS, seed=0).set_index("method")
+    weighted = table.loc["EWTA, difficulty-weighted loss (IV a)"]
+    assert weighted["seeds"] == "0" and weighted["top1 minFDE"] == "0.80"  # one seed: no std
+    assert weighted["Δ all"] == "-0.20 [-0.20, -0.20]"  # against seed 0's EWTA only
+    assert table.loc["Traj++ EWTA", "seeds"] == "0, 1"
 
 
 def test_the_diagnostics_match_relabelled_experts_and_average_the_seeds():
