@@ -122,3 +122,4 @@ legacy:
 beyond:
   univ:
   - beyond-univ-s0
+  - beyond-univ-s1

@@ -126,7 +126,8 @@ def diagnostics_tables(groups: dict[str, list[dict]]) -> dict[str, pd.DataFrame]
         files = [record["beyond"][fold] for record in group]
         n = files[0]["diagnose.json"]["n_experts"]
         labels = [f["labels.npz"] for f in files]
-        for (i, a), (j, b) in combinations(enumerate(labels), 2):
+        seeds = [record["summary"]["setup"]["seed"] for record in group]
+        for (i, a), (j, b) in combinations(zip(seeds, labels, strict=True), 2):
             shares = label_agreement(
                 a["val_clusters"], a["val_c_best"], b["val_clusters"], b["val_c_best"], n
             )
