@@ -148,6 +148,7 @@ def test_stages_depend_on_the_code_that_writes_their_outputs(repo: Path) -> None
 
 
 AMEND_STAGES = ("pretrain", "cluster", "experts", "rank", "router", "evaluate")
+C_READERS = ("ensemble", "soft-router", "diagnose")
 
 
 @pytest.mark.slow
@@ -475,7 +476,8 @@ def _changed(root: Path, env: dict[str, str]) -> set[str]:
     [
         ("expert.alpha", 1.0, {"experts@univ"}),
         ("route.method", "cluster", {"evaluate@univ"}),
-        ("cluster.n_clusters", 3, {f"{s}@univ" for s in AMEND_STAGES[1:]}),
+        # and Table IV's stages that read C (beyond.folds=[univ] in the tiny run)
+        ("cluster.n_clusters", 3, {f"{s}@univ" for s in (*AMEND_STAGES[1:], *C_READERS)}),
         ("cluster.basis", "trajectory", {"cluster@univ"}),
         ("fend.granularities", [2, 4], {"fend-classes@univ"}),  # the autoencoder stays
         ("fend.epochs", 2, {"fend@univ"}),
