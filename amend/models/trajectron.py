@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import torch
+import torch.nn.functional as F
 from torch import nn
 from torch.distributions import OneHotCategorical
 
@@ -88,12 +89,23 @@ class TrajectronCVAE(nn.Module):
     def decode(
         self, x: torch.Tensor, z: torch.Tensor, current: torch.Tensor
     ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
-        """Per-step velocity Gaussians of the rollout: mean, log σ (B, T_pred, 2), ρ (B, T_pred)."""
+        """Per-step velocity Gaussians of the rollout: mean, log σ (B, T_pred, 2), ρ (B, T_pred).
+
+        The GRU's input is [x, z, action] and only the action changes from step to step, so
+        ``_gru_gates`` computes the [x, z] part of every gate once per rollout.
+        """
         zx = torch.cat([x, z], dim=-1)
+        constant, from_action, from_hidden, hidden_bias_n = _gru_gates(self.cell, zx)
         h, action = self.init_hidden(zx), self.action0(current)
         means, log_sigmas, corrs = [], [], []
         for _ in range(T_PRED):
-            h = self.cell(torch.cat([zx, action], dim=-1), h)
+            # nn.GRUCell(cat([zx, action]), h), each gate (r, u, n) its own matrix product
+            pairs = zip(constant, from_action, strict=True)
+            r, u, n = (torch.addmm(c, action, w) for c, w in pairs)
+            r = torch.sigmoid(r.addmm(h, from_hidden[0]))
+            u = torch.sigmoid(u.addmm(h, from_hidden[1]))
+            n = torch.tanh(n + r * torch.addmm(hidden_bias_n, h, from_hidden[2]))
+            h = n + u * (h - n)  # (1 − u) n + u h
             out = self.gaussian(h)
             mean, log_sigma, corr = out[:, :2], out[:, 2:4], torch.tanh(out[:, 4])
             action = _sample(mean, log_sigma, corr)
@@ -152,6 +164,23 @@ class TrajectronCVAE(nn.Module):
         kl = free_bits_kl(categorical_kl(q_logits, p_logits), KL_MIN)
         batch_terms = schedule["kl_weight"] * kl - mutual_information(p_logits)
         return -log_likelihood + batch_terms
+
+
+def _gru_gates(cell: nn.GRUCell, constant_input: torch.Tensor) -> tuple:
+    """``cell``'s weights for an input [constant_input, action (2)], per gate r, u, n:
+    the constant input's part (N, H) with the biases that add to it, the action's weights
+    (2, H), the hidden state's (H, H), and the hidden bias of n, which r multiplies.
+
+    nn.GRUCell's arithmetic with a twelfth of its input products over a 12-step rollout and
+    no concatenation or gate split per step; docs/speed.md has its samples/s.
+    """
+    size = cell.hidden_size
+    r_u = slice(0, 2 * size)
+    bias = torch.cat([cell.bias_ih[r_u] + cell.bias_hh[r_u], cell.bias_ih[2 * size :]])
+    constant = F.linear(constant_input, cell.weight_ih[:, :-2], bias).split(size, dim=-1)
+    from_action = cell.weight_ih[:, -2:].T.split(size, dim=-1)
+    from_hidden = cell.weight_hh.T.split(size, dim=-1)
+    return constant, from_action, from_hidden, cell.bias_hh[2 * size :]
 
 
 def _sample(mean: torch.Tensor, log_sigma: torch.Tensor, corr: torch.Tensor) -> torch.Tensor:

@@ -4,6 +4,7 @@ from amend.config import BackboneConfig
 from amend.data import T_PRED
 from amend.io import load_checkpoint, save_checkpoint
 from amend.models.registry import build_backbone, load_backbone
+from amend.models.trajectron import TrajectronCVAE, _sample
 
 
 def _model() -> torch.nn.Module:
@@ -51,3 +52,44 @@ def test_cvae_checkpoint_keeps_the_annealing_step(hotel, tmp_path):
     loaded = load_backbone(path)
     assert int(loaded.step) == 1
     assert load_checkpoint(path)["config"]["name"] == "trajectron_cvae"
+
+
+def _decode_with_gru_cell(model, x, z, current):
+    """The decoder as nn.GRUCell on cat([x, z, action]) at every step: the reference."""
+    zx = torch.cat([x, z], dim=-1)
+    h, action = model.init_hidden(zx), model.action0(current)
+    means, log_sigmas, corrs = [], [], []
+    for _ in range(T_PRED):
+        h = model.cell(torch.cat([zx, action], dim=-1), h)
+        out = model.gaussian(h)
+        mean, log_sigma, corr = out[:, :2], out[:, 2:4], torch.tanh(out[:, 4])
+        action = _sample(mean, log_sigma, corr)
+        means.append(mean)
+        log_sigmas.append(log_sigma)
+        corrs.append(corr)
+    return torch.stack(means, 1), torch.stack(log_sigmas, 1), torch.stack(corrs, 1)
+
+
+def test_cvae_decoder_computes_what_a_gru_cell_computes(hotel, monkeypatch):
+    """The factored gates give nn.GRUCell's rollouts, loss and gradients on the same draws."""
+    model = _model().train()
+    for parameter in model.parameters():  # away from the initialisation's symmetries
+        parameter.data.add_(0.1 * torch.randn_like(parameter))
+    batch = hotel.select(slice(0, 64))
+
+    def run(decode) -> tuple[torch.Tensor, ...]:
+        monkeypatch.setattr(TrajectronCVAE, "decode", decode)
+        model.zero_grad()
+        model.step.zero_()
+        torch.manual_seed(1)  # the dropout masks and the fed-back draws
+        loss = model.loss(batch, 20)
+        loss.mean().backward()
+        torch.manual_seed(2)
+        drawn = model.trajectories(batch)
+        return loss, drawn, *(p.grad.clone() for p in model.parameters())
+
+    factored = run(TrajectronCVAE.decode)
+    reference = run(_decode_with_gru_cell)
+    for ours, theirs in zip(factored, reference, strict=True):
+        torch.testing.assert_close(ours, theirs, rtol=1e-4, atol=1e-5)
+    assert factored[0].abs().max() > 1  # a loss, not zeros
