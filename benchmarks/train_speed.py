@@ -2,16 +2,19 @@
 
     python benchmarks/train_speed.py --data data/folds/eth [--threads 1 2] [--parallel 2 3]
         [--backbone ewta|trajectron_cvae|contrastive|fend|all ...] [--device cpu|cuda] [--bf16]
+        [--profile]
 
 Needs ``dvc repro fold-split@eth`` first. Data are in-memory tensors on the device (moved
 once, as in the training loop); the figures include augmentation and the optimiser step.
 ``--device cuda --backbone all`` gives every model's samples/s on a GPU (``--bf16``: under
 bfloat16 autocast, as ``train.bf16``); side-by-side trainings are measured on the CPU only.
+``--profile`` prints the torch profiler's operators by their own time in each training.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import multiprocessing
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -29,6 +32,13 @@ from amend.train import predict, resolve_device
 def _synchronize(device: torch.device) -> None:
     if device.type == "cuda":
         torch.cuda.synchronize()
+
+
+def _profiled(enabled: bool):
+    """The torch profiler over the CPU's operators, or nothing."""
+    if not enabled:
+        return contextlib.nullcontext()
+    return torch.profiler.profile(activities=[torch.profiler.ProfilerActivity.CPU])
 
 
 def train_speed(
@@ -93,6 +103,7 @@ def main() -> None:
     parser.add_argument("--backbone", nargs="+", default=["ewta"], help="backbone.names or all")
     parser.add_argument("--device", default="cpu", choices=["cpu", "cuda"])
     parser.add_argument("--bf16", action="store_true", help="bfloat16 autocast in training")
+    parser.add_argument("--profile", action="store_true", help="operators' times in training")
     args = parser.parse_args()
     torch.set_flush_denormal(True)  # before the thread pool starts, as the stages
     names = list(BACKBONES) if args.backbone == ["all"] else args.backbone
@@ -106,7 +117,12 @@ def main() -> None:
             f"{name} | threads | train samples/s (B=256) | best-of-20 samples/s (B=256) | (B=4096)"
         )
         for threads in args.threads:
-            trained = train_speed(train, name, threads, args.batches, 256, args.device, args.bf16)
+            with _profiled(args.profile) as profile:
+                trained = train_speed(
+                    train, name, threads, args.batches, 256, args.device, args.bf16
+                )
+            if profile is not None:
+                print(profile.key_averages().table(sort_by="self_cpu_time_total", row_limit=20))
             small = inference_speed(test, name, threads, 256, args.device)
             large = inference_speed(test, name, threads, 4096, args.device)
             print(f"{name} | {threads:7d} | {trained:23.0f} | {small:28.0f} | {large:8.0f}")
