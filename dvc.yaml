@@ -2,11 +2,20 @@ stages:
   fetch:
     cmd: python -m stages.fetch --out data/raw
     deps:
-      - stages/fetch.py
-      - stages/common.py
-      - amend/config.py
-      - amend/data/raw.py
+      - amend/__init__.py
+      - amend/config/__init__.py
+      - amend/config/core.py
+      - amend/config/stage.py
+      - amend/config/tracking.py
+      - amend/data/__init__.py
       - amend/data/eth_ucy.sha256
+      - amend/data/raw.py
+      - amend/errors.py
+      - amend/kernels.py
+      - amend/tracking.py
+      - stages/__init__.py
+      - stages/common.py
+      - stages/fetch.py
     outs:
       - data/raw
 
@@ -16,15 +25,25 @@ stages:
       cmd: python -m stages.fold_split --fold ${item} --raw data/raw --out data/folds/${item}
       deps:
         - data/raw
-        - stages/fold_split.py
-        - stages/common.py
-        - amend/config.py
-        - amend/io.py
+        - amend/__init__.py
+        - amend/config/__init__.py
+        - amend/config/core.py
+        - amend/config/data.py
+        - amend/config/stage.py
+        - amend/config/tracking.py
         - amend/data/__init__.py
-        - amend/data/raw.py
-        - amend/data/folds.py
         - amend/data/difficulty.py
+        - amend/data/eth_ucy.sha256
+        - amend/data/folds.py
         - amend/data/geometry.py
+        - amend/data/raw.py
+        - amend/errors.py
+        - amend/io.py
+        - amend/kernels.py
+        - amend/tracking.py
+        - stages/__init__.py
+        - stages/common.py
+        - stages/fold_split.py
       params:
         - data.min_history
         - data.radius_m
@@ -43,20 +62,37 @@ stages:
         --errors metrics/folds/${item}/ewta.npz --plots plots/pretrain/${item}.csv
       deps:
         - data/folds/${item}
-        - stages/pretrain.py
-        - stages/common.py
-        - amend/config.py
-        - amend/pipeline.py
+        - amend/__init__.py
+        - amend/config/__init__.py
+        - amend/config/backbone.py
+        - amend/config/backbones.py
+        - amend/config/core.py
+        - amend/config/data.py
+        - amend/config/stage.py
+        - amend/config/tracking.py
+        - amend/config/train.py
+        - amend/data/__init__.py
         - amend/data/batches.py
-        - amend/models
-        - amend/losses.py
-        - amend/train.py
-        - amend/metrics.py
+        - amend/errors.py
         - amend/io.py
+        - amend/kernels.py
+        - amend/losses.py
+        - amend/metrics.py
+        - amend/models/__init__.py
+        - amend/models/encoder.py
+        - amend/models/registry.py
+        - amend/pipeline.py
+        - amend/tracking.py
+        - amend/train.py
+        - stages/__init__.py
+        - stages/common.py
+        - stages/pretrain.py
+        - amend/models/${backbone.name}.py
       params:
         - seed
         - data.augment_rotation_deg
         - backbone
+        - backbones.${backbone.name}
         - train
       outs:
         - models/pretrain/${item}.pt
@@ -83,21 +119,40 @@ stages:
       --plots plots/baseline/${item.fold}/${item.method}.csv
     deps:
       - data/folds/${item.fold}
+      - amend/__init__.py
+      - amend/config/__init__.py
+      - amend/config/backbone.py
+      - amend/config/backbones.py
+      - amend/config/baselines.py
+      - amend/config/core.py
+      - amend/config/data.py
+      - amend/config/stage.py
+      - amend/config/tracking.py
+      - amend/config/train.py
+      - amend/data/__init__.py
+      - amend/data/batches.py
+      - amend/errors.py
+      - amend/io.py
+      - amend/kernels.py
+      - amend/losses.py
+      - amend/metrics.py
+      - amend/models/__init__.py
+      - amend/models/encoder.py
+      - amend/models/ewta.py
+      - amend/models/registry.py
+      - amend/pipeline.py
+      - amend/tracking.py
+      - amend/train.py
+      - stages/__init__.py
       - stages/baseline.py
       - stages/common.py
-      - amend/config.py
-      - amend/pipeline.py
-      - amend/data/batches.py
-      - amend/models
-      - amend/losses.py
-      - amend/train.py
-      - amend/metrics.py
-      - amend/io.py
+      - amend/models/${item.method}.py
     params:
       - seed
       - data.augment_rotation_deg
       - backbone.n_hypotheses
       - backbone.dropout
+      - backbones.${item.method}
       - train
       - baselines.train.${item.method}
     outs:
@@ -121,13 +176,32 @@ stages:
         --model models/fend/${item}/autoencoder.pt --plots plots/fend/${item}/autoencoder.csv
       deps:
         - data/folds/${item}
-        - stages/fend_autoencoder.py
-        - stages/common.py
-        - amend/config.py
-        - amend/models/fend.py
+        - amend/__init__.py
+        - amend/config/__init__.py
+        - amend/config/backbone.py
+        - amend/config/backbones.py
+        - amend/config/core.py
+        - amend/config/fend.py
+        - amend/config/stage.py
+        - amend/config/tracking.py
+        - amend/config/train.py
+        - amend/data/__init__.py
         - amend/data/batches.py
-        - amend/train.py
+        - amend/errors.py
         - amend/io.py
+        - amend/kernels.py
+        - amend/losses.py
+        - amend/metrics.py
+        - amend/models/__init__.py
+        - amend/models/contrastive.py
+        - amend/models/encoder.py
+        - amend/models/ewta.py
+        - amend/models/fend.py
+        - amend/tracking.py
+        - amend/train.py
+        - stages/__init__.py
+        - stages/common.py
+        - stages/fend_autoencoder.py
       params:
         - seed
         - train
@@ -151,14 +225,34 @@ stages:
       deps:
         - data/folds/${item}
         - models/fend/${item}/autoencoder.pt
-        - stages/fend_classes.py
-        - stages/common.py
-        - amend/config.py
-        - amend/models/fend.py
-        - amend/moe/clustering.py
+        - amend/__init__.py
+        - amend/config/__init__.py
+        - amend/config/backbone.py
+        - amend/config/backbones.py
+        - amend/config/core.py
+        - amend/config/fend.py
+        - amend/config/stage.py
+        - amend/config/tracking.py
+        - amend/config/train.py
+        - amend/data/__init__.py
         - amend/data/batches.py
-        - amend/train.py
+        - amend/errors.py
         - amend/io.py
+        - amend/kernels.py
+        - amend/losses.py
+        - amend/metrics.py
+        - amend/models/__init__.py
+        - amend/models/contrastive.py
+        - amend/models/encoder.py
+        - amend/models/ewta.py
+        - amend/models/fend.py
+        - amend/moe/__init__.py
+        - amend/moe/clustering.py
+        - amend/tracking.py
+        - amend/train.py
+        - stages/__init__.py
+        - stages/common.py
+        - stages/fend_classes.py
       params:
         - seed
         - train.eval_batch_size
@@ -181,21 +275,41 @@ stages:
       deps:
         - data/folds/${item}
         - models/fend/${item}/classes.npz
-        - stages/fend.py
-        - stages/common.py
-        - amend/config.py
-        - amend/pipeline.py
+        - amend/__init__.py
+        - amend/config/__init__.py
+        - amend/config/backbone.py
+        - amend/config/backbones.py
+        - amend/config/core.py
+        - amend/config/data.py
+        - amend/config/fend.py
+        - amend/config/stage.py
+        - amend/config/tracking.py
+        - amend/config/train.py
+        - amend/data/__init__.py
         - amend/data/batches.py
-        - amend/models
-        - amend/losses.py
-        - amend/train.py
-        - amend/metrics.py
+        - amend/errors.py
         - amend/io.py
+        - amend/kernels.py
+        - amend/losses.py
+        - amend/metrics.py
+        - amend/models/__init__.py
+        - amend/models/contrastive.py
+        - amend/models/encoder.py
+        - amend/models/ewta.py
+        - amend/models/fend.py
+        - amend/models/registry.py
+        - amend/pipeline.py
+        - amend/tracking.py
+        - amend/train.py
+        - stages/__init__.py
+        - stages/common.py
+        - stages/fend.py
       params:
         - seed
         - data.augment_rotation_deg
         - backbone.n_hypotheses
         - backbone.dropout
+        - backbones.fend
         - train
         - fend.epochs
         - fend.train
@@ -222,16 +336,34 @@ stages:
       deps:
         - data/folds/${item}
         - models/pretrain/${item}.pt
+        - amend/__init__.py
+        - amend/config/__init__.py
+        - amend/config/backbone.py
+        - amend/config/backbones.py
+        - amend/config/cluster.py
+        - amend/config/core.py
+        - amend/config/stage.py
+        - amend/config/tracking.py
+        - amend/config/train.py
+        - amend/data/__init__.py
+        - amend/data/batches.py
+        - amend/errors.py
+        - amend/figures.py
+        - amend/io.py
+        - amend/kernels.py
+        - amend/losses.py
+        - amend/metrics.py
+        - amend/models/__init__.py
+        - amend/models/encoder.py
+        - amend/models/registry.py
+        - amend/moe/__init__.py
+        - amend/moe/clustering.py
+        - amend/tracking.py
+        - amend/train.py
+        - stages/__init__.py
         - stages/cluster.py
         - stages/common.py
-        - amend/config.py
-        - amend/moe/clustering.py
-        - amend/figures.py
-        - amend/data/batches.py
-        - amend/models
-        - amend/train.py
-        - amend/metrics.py
-        - amend/io.py
+        - amend/models/${backbone.name}.py
       params:
         - seed
         - cluster
@@ -257,20 +389,40 @@ stages:
         - data/folds/${item}
         - models/pretrain/${item}.pt
         - models/cluster/${item}.npz
-        - stages/experts.py
-        - stages/common.py
-        - amend/config.py
-        - amend/moe/experts.py
+        - amend/__init__.py
+        - amend/config/__init__.py
+        - amend/config/backbone.py
+        - amend/config/backbones.py
+        - amend/config/cluster.py
+        - amend/config/core.py
+        - amend/config/data.py
+        - amend/config/expert.py
+        - amend/config/stage.py
+        - amend/config/tracking.py
+        - amend/config/train.py
+        - amend/data/__init__.py
         - amend/data/batches.py
-        - amend/models
-        - amend/losses.py
-        - amend/train.py
-        - amend/metrics.py
+        - amend/errors.py
         - amend/io.py
+        - amend/kernels.py
+        - amend/losses.py
+        - amend/metrics.py
+        - amend/models/__init__.py
+        - amend/models/encoder.py
+        - amend/models/registry.py
+        - amend/moe/__init__.py
+        - amend/moe/experts.py
+        - amend/tracking.py
+        - amend/train.py
+        - stages/__init__.py
+        - stages/common.py
+        - stages/experts.py
+        - amend/models/${backbone.name}.py
       params:
         - seed
         - data.augment_rotation_deg
         - backbone
+        - backbones.${backbone.name}
         - train
         - cluster.n_clusters
         - expert
@@ -296,17 +448,36 @@ stages:
         - data/folds/${item}
         - models/experts/${item}
         - models/cluster/${item}.npz
-        - stages/rank.py
-        - stages/common.py
-        - amend/config.py
-        - amend/moe/ranking.py
-        - amend/moe/experts.py
+        - amend/__init__.py
+        - amend/config/__init__.py
+        - amend/config/backbone.py
+        - amend/config/backbones.py
+        - amend/config/cluster.py
+        - amend/config/core.py
+        - amend/config/stage.py
+        - amend/config/tracking.py
+        - amend/config/train.py
+        - amend/data/__init__.py
         - amend/data/batches.py
-        - amend/models
-        - amend/train.py
-        - amend/metrics.py
+        - amend/errors.py
         - amend/io.py
+        - amend/kernels.py
+        - amend/losses.py
+        - amend/metrics.py
+        - amend/models/__init__.py
+        - amend/models/encoder.py
+        - amend/models/registry.py
+        - amend/moe/__init__.py
+        - amend/moe/experts.py
+        - amend/moe/ranking.py
+        - amend/tracking.py
+        - amend/train.py
+        - stages/__init__.py
+        - stages/common.py
+        - stages/rank.py
+        - amend/models/${backbone.name}.py
       params:
+        - seed
         - cluster.n_clusters
         - train.eval_batch_size
       outs:
@@ -327,15 +498,33 @@ stages:
         - data/folds/${item}
         - models/pretrain/${item}.pt
         - models/rank/${item}.npz
-        - stages/router.py
-        - stages/common.py
-        - amend/config.py
-        - amend/moe/router.py
+        - amend/__init__.py
+        - amend/config/__init__.py
+        - amend/config/backbone.py
+        - amend/config/backbones.py
+        - amend/config/cluster.py
+        - amend/config/core.py
+        - amend/config/stage.py
+        - amend/config/tracking.py
+        - amend/config/train.py
+        - amend/data/__init__.py
         - amend/data/batches.py
-        - amend/models
-        - amend/train.py
-        - amend/metrics.py
+        - amend/errors.py
         - amend/io.py
+        - amend/kernels.py
+        - amend/losses.py
+        - amend/metrics.py
+        - amend/models/__init__.py
+        - amend/models/encoder.py
+        - amend/models/registry.py
+        - amend/moe/__init__.py
+        - amend/moe/router.py
+        - amend/tracking.py
+        - amend/train.py
+        - stages/__init__.py
+        - stages/common.py
+        - stages/router.py
+        - amend/models/${backbone.name}.py
       params:
         - seed
         - train
@@ -366,15 +555,39 @@ stages:
         - models/cluster/${item}.npz
         - models/experts/${item}
         - models/router/${item}.pt
-        - stages/evaluate.py
-        - stages/common.py
-        - amend/config.py
-        - amend/moe
+        - amend/__init__.py
+        - amend/config/__init__.py
+        - amend/config/backbone.py
+        - amend/config/backbones.py
+        - amend/config/cluster.py
+        - amend/config/core.py
+        - amend/config/route.py
+        - amend/config/stage.py
+        - amend/config/tracking.py
+        - amend/config/train.py
+        - amend/data/__init__.py
         - amend/data/batches.py
-        - amend/models
-        - amend/train.py
-        - amend/metrics.py
+        - amend/errors.py
         - amend/io.py
+        - amend/kernels.py
+        - amend/losses.py
+        - amend/metrics.py
+        - amend/models/__init__.py
+        - amend/models/encoder.py
+        - amend/models/registry.py
+        - amend/moe/__init__.py
+        - amend/moe/clustering.py
+        - amend/moe/evaluation.py
+        - amend/moe/experts.py
+        - amend/moe/ranking.py
+        - amend/moe/router.py
+        - amend/moe/routing.py
+        - amend/tracking.py
+        - amend/train.py
+        - stages/__init__.py
+        - stages/common.py
+        - stages/evaluate.py
+        - amend/models/${backbone.name}.py
       params:
         - seed
         - cluster.n_clusters
@@ -402,20 +615,40 @@ stages:
         --plots plots/weighted/${item}
       deps:
         - data/folds/${item}
-        - stages/weighted.py
-        - stages/common.py
-        - amend/config.py
-        - amend/beyond
+        - amend/__init__.py
+        - amend/beyond/__init__.py
+        - amend/beyond/select.py
+        - amend/beyond/weighting.py
+        - amend/config/__init__.py
+        - amend/config/backbone.py
+        - amend/config/backbones.py
+        - amend/config/beyond.py
+        - amend/config/core.py
+        - amend/config/data.py
+        - amend/config/stage.py
+        - amend/config/tracking.py
+        - amend/config/train.py
+        - amend/data/__init__.py
         - amend/data/batches.py
-        - amend/models
-        - amend/train.py
-        - amend/metrics.py
+        - amend/errors.py
         - amend/io.py
+        - amend/kernels.py
         - amend/losses.py
+        - amend/metrics.py
+        - amend/models/__init__.py
+        - amend/models/encoder.py
+        - amend/models/registry.py
+        - amend/tracking.py
+        - amend/train.py
+        - stages/__init__.py
+        - stages/common.py
+        - stages/weighted.py
+        - amend/models/${backbone.name}.py
       params:
         - seed
         - data.augment_rotation_deg
         - backbone
+        - backbones.${backbone.name}
         - train
         - beyond.weighted
       outs:
@@ -441,17 +674,38 @@ stages:
       deps:
         - data/folds/${item}
         - models/experts/${item}
-        - stages/ensemble.py
-        - stages/common.py
-        - amend/config.py
-        - amend/beyond
+        - amend/__init__.py
+        - amend/beyond/__init__.py
+        - amend/beyond/ensemble.py
+        - amend/config/__init__.py
+        - amend/config/backbone.py
+        - amend/config/backbones.py
+        - amend/config/beyond.py
+        - amend/config/cluster.py
+        - amend/config/core.py
+        - amend/config/stage.py
+        - amend/config/tracking.py
+        - amend/config/train.py
+        - amend/data/__init__.py
         - amend/data/batches.py
-        - amend/models
-        - amend/train.py
-        - amend/metrics.py
+        - amend/errors.py
         - amend/io.py
+        - amend/kernels.py
+        - amend/losses.py
+        - amend/metrics.py
+        - amend/models/__init__.py
+        - amend/models/encoder.py
+        - amend/models/ewta.py
+        - amend/models/registry.py
+        - amend/moe/__init__.py
         - amend/moe/experts.py
+        - amend/tracking.py
+        - amend/train.py
+        - stages/__init__.py
+        - stages/common.py
+        - stages/ensemble.py
       params:
+        - seed
         - cluster.n_clusters
         - backbone.n_hypotheses
         - train.eval_batch_size
@@ -475,21 +729,40 @@ stages:
       deps:
         - data/folds/${item}
         - models/ensemble/${item}.npz
-        - stages/distill.py
-        - stages/common.py
-        - amend/config.py
-        - amend/beyond
+        - amend/__init__.py
+        - amend/beyond/__init__.py
+        - amend/beyond/ensemble.py
+        - amend/config/__init__.py
+        - amend/config/backbone.py
+        - amend/config/backbones.py
+        - amend/config/beyond.py
+        - amend/config/core.py
+        - amend/config/data.py
+        - amend/config/stage.py
+        - amend/config/tracking.py
+        - amend/config/train.py
+        - amend/data/__init__.py
         - amend/data/batches.py
-        - amend/models
-        - amend/train.py
-        - amend/metrics.py
+        - amend/errors.py
         - amend/io.py
-        - amend/pipeline.py
+        - amend/kernels.py
         - amend/losses.py
+        - amend/metrics.py
+        - amend/models/__init__.py
+        - amend/models/encoder.py
+        - amend/models/ewta.py
+        - amend/models/registry.py
+        - amend/pipeline.py
+        - amend/tracking.py
+        - amend/train.py
+        - stages/__init__.py
+        - stages/common.py
+        - stages/distill.py
       params:
         - seed
         - data.augment_rotation_deg
         - backbone
+        - backbones.ewta
         - train
         - beyond.distill
       outs:
@@ -520,18 +793,39 @@ stages:
         - models/pretrain/${item}.pt
         - models/experts/${item}
         - models/rank/${item}.npz
-        - stages/soft_router.py
-        - stages/common.py
-        - amend/config.py
-        - amend/beyond
+        - amend/__init__.py
+        - amend/beyond/__init__.py
+        - amend/beyond/routing.py
+        - amend/beyond/select.py
+        - amend/config/__init__.py
+        - amend/config/backbone.py
+        - amend/config/backbones.py
+        - amend/config/beyond.py
+        - amend/config/cluster.py
+        - amend/config/core.py
+        - amend/config/stage.py
+        - amend/config/tracking.py
+        - amend/config/train.py
+        - amend/data/__init__.py
         - amend/data/batches.py
-        - amend/models
-        - amend/train.py
-        - amend/metrics.py
+        - amend/errors.py
         - amend/io.py
+        - amend/kernels.py
+        - amend/losses.py
+        - amend/metrics.py
+        - amend/models/__init__.py
+        - amend/models/encoder.py
+        - amend/models/registry.py
+        - amend/moe/__init__.py
         - amend/moe/experts.py
         - amend/moe/ranking.py
         - amend/moe/router.py
+        - amend/tracking.py
+        - amend/train.py
+        - stages/__init__.py
+        - stages/common.py
+        - stages/soft_router.py
+        - amend/models/${backbone.name}.py
       params:
         - seed
         - train
@@ -563,16 +857,35 @@ stages:
         - models/pretrain/${item}.pt
         - models/cluster/${item}.npz
         - models/rank/${item}.npz
-        - stages/diagnose.py
-        - stages/common.py
-        - amend/config.py
-        - amend/beyond
+        - amend/__init__.py
+        - amend/beyond/__init__.py
+        - amend/beyond/diagnostics.py
+        - amend/config/__init__.py
+        - amend/config/backbone.py
+        - amend/config/backbones.py
+        - amend/config/cluster.py
+        - amend/config/core.py
+        - amend/config/stage.py
+        - amend/config/tracking.py
+        - amend/config/train.py
+        - amend/data/__init__.py
         - amend/data/batches.py
-        - amend/models
-        - amend/train.py
-        - amend/metrics.py
+        - amend/errors.py
         - amend/io.py
+        - amend/kernels.py
+        - amend/losses.py
+        - amend/metrics.py
+        - amend/models/__init__.py
+        - amend/models/encoder.py
+        - amend/models/registry.py
+        - amend/moe/__init__.py
         - amend/moe/clustering.py
+        - amend/tracking.py
+        - amend/train.py
+        - stages/__init__.py
+        - stages/common.py
+        - stages/diagnose.py
+        - amend/models/${backbone.name}.py
       params:
         - seed
         - train.eval_batch_size
@@ -599,18 +912,49 @@ stages:
       - experiments
       - plots
       - metrics/inference_cost.json
-      - stages/report.py
-      - stages/common.py
-      - amend/config.py
-      - amend/report
-      - amend/records.py
-      - amend/moe/ranking.py
+      - amend/__init__.py
+      - amend/beyond/__init__.py
+      - amend/beyond/diagnostics.py
+      - amend/config/__init__.py
+      - amend/config/backbones.py
+      - amend/config/cluster.py
+      - amend/config/core.py
+      - amend/config/data.py
+      - amend/config/expert.py
+      - amend/config/route.py
+      - amend/config/stage.py
+      - amend/config/tracking.py
+      - amend/config/train.py
+      - amend/data/__init__.py
+      - amend/data/batches.py
+      - amend/errors.py
       - amend/figures.py
       - amend/io.py
+      - amend/kernels.py
+      - amend/metrics.py
+      - amend/moe/__init__.py
+      - amend/moe/ranking.py
+      - amend/records.py
+      - amend/report/__init__.py
+      - amend/report/beyond.py
+      - amend/report/common.py
+      - amend/report/intervals.py
+      - amend/report/long.py
+      - amend/report/pages.py
+      - amend/report/run.py
+      - amend/report/studies.py
+      - amend/report/tables.py
+      - amend/report/timings.py
+      - amend/tracking.py
+      - amend/train.py
+      - stages/__init__.py
+      - stages/common.py
+      - stages/report.py
     params:
       - folds
       - seed
       - data.derivative
+      - backbones
       - cluster
       - expert
       - route

@@ -16,10 +16,29 @@ data:  # DESIGN §1
   heading_min_speed_mps: 0.1  # slower agents are left unrotated
   augment_rotation_deg: 15  # training-time rotation by random multiples of this; 0 = off
 
-backbone:  # DESIGN §4
+backbone:  # DESIGN §4: the backbone AMEND runs over (a key of backbones) and the shared sizes
   name: ewta
   n_hypotheses: 20
   dropout: 0.25
+
+backbones:  # what each backbone is: amend/models/<name>.py, its row name (label), its own settings
+  trajectron:  # Trajectron++'s CVAE (DESIGN §7)
+    label: Traj++ (CVAE)
+    n_values: 25  # one discrete latent variable with this many values
+    future_dim: 32  # bidirectional LSTM over the future, per direction
+    hidden_dim: 128  # decoder GRU
+    log_likelihood_max: 6.0  # per step
+    kl_min: 0.07  # free bits
+    mlp_dropout: 0.1
+  ewta:
+    label: Traj++ EWTA
+  contrastive:  # CFTP (DESIGN §7)
+    label: Contrastive (CFTP)
+    weight: 100.0  # total loss = EWTA + weight x mean contrastive loss
+  fend:  # FEND re-implemented (DESIGN §7)
+    label: FEND (re-implemented)
+    contrastive_from: 16  # first epoch with the contrastive terms
+    momentum: 0.9  # of the momentum copy, updated once per epoch
 
 train:  # the one training loop: backbone, experts, router (DESIGN §4)
   max_steps: 18000  # budget in optimiser steps (eth: about 124 epochs); stop_patience may end it earlier
@@ -45,10 +64,11 @@ expert:  # DESIGN §5.3, paper eq. 1
 route:  # which selection is the headline AMEND row
   method: router  # router | cluster
 
-baselines:  # DESIGN §7: Table I's other rows, each trained like the backbone (baseline@)
+baselines:  # DESIGN §7: Table I's other rows by backbone name, each trained like the backbone (baseline@)
   methods: [trajectron, contrastive]
   train:  # per method, the train keys its own schedule changes ({} = none)
-    trajectron: {lr_decay: 0.9999}  # Trajectron++: x0.9999 per step
+    # Trajectron++: x0.9999 per step; its best-of-20 is fastest at batch 256 (docs/speed.md)
+    trajectron: {lr_decay: 0.9999, eval_batch_size: 256}
     contrastive: {}
 
 fend:  # DESIGN §7: FEND re-implemented on ETH-UCY (fend-autoencoder -> fend-classes -> fend)

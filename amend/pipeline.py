@@ -14,10 +14,11 @@ from pathlib import Path
 import pandas as pd
 from torch import nn
 
-from amend.config import BackboneConfig, Params, TrainConfig
+from amend.config.train import TrainConfig
 from amend.data.batches import Batch
 from amend.io import save_checkpoint, save_errors, write_csv, write_json
 from amend.metrics import tail_table
+from amend.models.registry import backbone_config
 from amend.tracking import Tracking, epoch_logger, flat_metrics, stage_run
 from amend.train import evaluate, fit, trajectory_validation
 
@@ -34,12 +35,12 @@ class BackboneOutputs:
 
 def train_and_test(
     model: nn.Module,
-    backbone: BackboneConfig,
     train_cfg: TrainConfig,
     splits: tuple[Batch, Batch, Batch],
     outputs: BackboneOutputs,
-    params: Params,
     *,
+    seed: int,
+    augment_deg: int,
     context: Tracking,
     stage: str,
     fold: str,
@@ -48,19 +49,17 @@ def train_and_test(
     logged: dict[str, object] | None = None,
     **fit_options,
 ) -> None:
-    """Train ``model`` (built from ``backbone``) on the fold with the shared loop under
-    ``train_cfg`` (and ``fit_options``), save the checkpoint, and write the test split's
-    metrics as block ``method``, their per-sample errors and the learning curve, in the
-    MLflow run ``<stage>@<fold>[/<part>]`` of ``context``. logged: extra MLflow params."""
+    """Train the backbone ``model`` on the fold with the shared loop under ``train_cfg``
+    (and ``fit_options``), from ``seed`` with rotations by multiples of ``augment_deg``;
+    save the checkpoint, and write the test split's metrics as block ``method``, their
+    per-sample errors and the learning curve, in the MLflow run ``<stage>@<fold>[/<part>]``
+    of ``context``. logged: the stage's MLflow params, to which the backbone's and the
+    schedule's values as trained are added."""
     import mlflow
 
     train, val, test = splits
-    logged = {
-        "seed": params.seed,
-        "data.augment_rotation_deg": params.data.augment_rotation_deg,
-        **(logged or {}),
-    }
-    for section, config in (("backbone", backbone), ("train", train_cfg)):
+    logged = dict(logged or {})
+    for section, config in (("backbone", model.config), ("train", train_cfg)):
         logged.update({f"{section}.{k}": v for k, v in config.model_dump().items()})
     with stage_run(context, stage, fold, logged, part):
         curve: list[dict[str, float]] = []
@@ -69,14 +68,16 @@ def train_and_test(
             train,
             train_cfg,
             validate=trajectory_validation(val, train_cfg.eval_batch_size),
-            seed=params.seed,
+            seed=seed,
             n_start=model.n_start,
-            augment_deg=params.data.augment_rotation_deg,
+            augment_deg=augment_deg,
             on_epoch=epoch_logger(curve),
             **fit_options,
         )
         model.load_state_dict(result.state_dict)
-        save_checkpoint(outputs.model, model.state_dict(), backbone.model_dump())
+        save_checkpoint(
+            outputs.model, model.state_dict(), backbone_config(model.config, model.settings)
+        )
         ade, fde = evaluate(model, test, train_cfg.eval_batch_size)
         metrics = {"n_test": len(test), method: tail_table(ade, fde, test.difficulty)}
         save_errors(outputs.errors, test.difficulty, {method: (ade, fde)})

@@ -7,7 +7,8 @@ revision, baseline commit, the params set, targets, start and end), ``summary.js
 ``plots/`` (learning curves) of the folds it ran; a
 record migrated from before the exporter has ``migrated_from`` in its metadata and keeps
 the ``timings.md`` page of its learning curves instead of ``plots/``.
-``experiments/index.yaml`` declares which records each report page reads (``Index``).
+``experiments/index.yaml`` declares which records each report page reads (``Index``);
+``add_to_index`` names a new record in its groups. ``amend.export`` writes records.
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ from pathlib import Path
 import yaml
 from pydantic import BaseModel, ConfigDict, ValidationError, field_validator
 
-from amend.config import FOLDS
+from amend.config.core import FOLDS
 from amend.errors import InputError
 from amend.io import atomic_path, load_arrays, load_errors, read_json
 
@@ -121,6 +122,39 @@ def save_index(folder: Path, index: Index, header: str) -> None:
     body = yaml.safe_dump(index.model_dump(exclude_defaults=True), sort_keys=False, width=100)
     with atomic_path(folder / INDEX) as tmp:
         tmp.write_text(header + body)
+
+
+def add_to_index(folder: Path, record: Path, groups: list[str], key: str | None) -> None:
+    """Name ``record`` in each of ``groups`` of ``folder``'s index (once)."""
+    path = folder / INDEX
+    header = "".join(line for line in path.read_text().splitlines(True) if line.startswith("#"))
+    index = Index.model_validate(yaml.safe_load(path.read_text()) or {}).model_dump()
+    name = record.name
+    for group in groups:
+        kind, _, gid = group.partition("/")
+        if kind == "table2":
+            index["table2"] += [name] if name not in index["table2"] else []
+        elif kind == "seeds" and gid:
+            members = index["seeds"].setdefault(gid, [])
+            members += [name] if name not in members else []
+        elif kind == "sweeps" and gid:
+            sweep = index["sweeps"].setdefault(gid, {"key": key, "records": []})
+            if key is None or sweep["key"] != key:
+                raise RecordError(f"--into {group}: needs --key {sweep['key'] or '<param>'}")
+            sweep["records"] += [name] if name not in sweep["records"] else []
+        elif kind == "beyond" and gid:
+            members = index["beyond"].setdefault(gid, [])
+            members += [name] if name not in members else []
+        elif kind == "legacy":
+            for method_file in sorted((record / "folds").glob("*/*.json")):
+                index["legacy"].setdefault(method_file.parent.name, {})[method_file.stem] = name
+        else:
+            raise RecordError(
+                f"--into {group}: expected table2, sweeps/<id>, seeds/<id>, beyond/<fold> or legacy"
+            )
+    index["sweeps"] = {gid: Sweep(**s) for gid, s in index["sweeps"].items()}
+    save_index(folder, Index(**index), header)
+    load_index(folder)
 
 
 def load_record(folder: Path) -> dict:

@@ -1,7 +1,8 @@
 """MLflow bookkeeping: one parent run per pipeline execution, one child per stage.
 
 DVC metrics files are the source of truth; MLflow mirrors them for browsing and for
-comparing sweeps. Only stages (and ``amend.pipeline``, which they share) call this module.
+comparing sweeps. Stages (and ``amend.pipeline``, which they share) and a grid's runs
+(``amend.grid``) call this module.
 """
 
 from __future__ import annotations

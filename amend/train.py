@@ -31,7 +31,7 @@ import torch
 from torch import nn
 from tqdm import tqdm
 
-from amend.config import TrainConfig
+from amend.config.train import TrainConfig
 from amend.data.batches import Batch, augment, batches
 from amend.errors import InputError
 from amend.io import atomic_path, load_checkpoint

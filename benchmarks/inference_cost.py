@@ -13,6 +13,9 @@ backbones are EWTA networks (its figure), the soft-target router routes as AMEND
 
 from __future__ import annotations
 
+from amend.kernels import setting  # first: pins torch's CPU kernels (amend/kernels.py)
+
+# isort: split
 import argparse
 import time
 from collections.abc import Callable
@@ -21,7 +24,8 @@ from pathlib import Path
 import torch
 
 from amend.beyond.ensemble import ensemble_predict
-from amend.config import BackboneConfig, EnsembleConfig
+from amend.config.backbone import BackboneConfig
+from amend.config.beyond import EnsembleConfig
 from amend.data.batches import load_split
 from amend.io import write_json
 from amend.models.registry import build_backbone
@@ -50,7 +54,10 @@ def main() -> None:
     torch.manual_seed(0)
     test = load_split(args.data / "test.npz")
     backbone = build_backbone(BackboneConfig())
-    print(f"data: {args.data} test, {len(test)} samples, {args.threads} threads, B={BATCH}")
+    print(
+        f"data: {args.data} test, {len(test)} samples, {args.threads} threads, B={BATCH}, "
+        f"{setting()} kernels"
+    )
     print("model | samples/s")
     plain = samples_per_second(lambda: predict(backbone, test, BATCH), len(test))
     print(f"Traj++ EWTA backbone | {plain:.0f}")

@@ -16,20 +16,24 @@ train samples/s of ``train.py``'s step (model, clipping, Adam, learning-rate dec
 added; best-of-20 samples/s on the val split as ``evaluate.py``'s "best of 20" block
 predicts (10 timesteps per call, z drawn from p(z|x) and positions drawn from the
 Gaussians: ``z_mode=False, gmm_mode=False, full_dist=False``), with and without its data
-preparation. Ours (``trajectron_cvae`` and ``ewta``): train samples/s at batch 256 on
+preparation. Ours (``trajectron`` and ``ewta``): train samples/s at batch 256 on
 ``data/folds/<fold>`` (augmentation, clipping, Adam, decay, as amend.train), best-of-20
 samples/s on val at B=256 and B=4096. Weights are freshly initialised on both sides.
-Each figure is measured ``--repeats`` times; ratios are ours ÷ original, repeat by repeat.
+Each figure is measured ``--repeats`` times, the sides alternating (the original's repeat,
+then ours, then the original's...), so each ratio, ours ÷ original repeat by repeat,
+compares neighbouring runs.
 """
 
 from __future__ import annotations
 
+from amend import kernels  # first: pins torch's CPU kernels (amend/kernels.py)
+
+# isort: split
 import argparse
 import contextlib
 import itertools
 import json
 import os
-import platform
 import shutil
 import statistics
 import subprocess
@@ -42,7 +46,8 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from amend.config import BackboneConfig, TrainConfig
+from amend.config.backbone import BackboneConfig
+from amend.config.train import TrainConfig
 from amend.data.batches import Batch, augment, load_split
 from amend.io import write_json
 from amend.models.registry import build_backbone
@@ -50,7 +55,7 @@ from amend.train import predict
 
 COMMIT = "1031c7b"
 BATCH = 256
-OURS = ("trajectron_cvae", "ewta")
+OURS = ("trajectron", "ewta")
 # evaluate.py's "best of 20" block: z drawn from p(z|x), positions from the Gaussians.
 BEST_OF_20 = {"num_samples": 20, "z_mode": False, "gmm_mode": False, "full_dist": False}
 ORIGINAL = (
@@ -147,16 +152,24 @@ def environment_pickles(copy: Path, fold: str, cache: Path | None, threads: int)
     return cache
 
 
-def run_original(copy: Path, pickles: Path, args: argparse.Namespace) -> dict[str, list[float]]:
-    """The original's figures, measured in a subprocess on its own module path."""
+def start_original(copy: Path, pickles: Path, args: argparse.Namespace) -> subprocess.Popen:
+    """The original's worker, a subprocess on its own module path (``original_worker``)."""
     command = [sys.executable, __file__, "--original-worker", str(copy), "--pickles", str(pickles)]
-    for flag in ("fold", "threads", "steps", "repeats"):
+    for flag in ("fold", "threads", "steps"):
         command += [f"--{flag}", str(getattr(args, flag))]
     env = _original_env(copy, args.threads)
-    done = subprocess.run(command, cwd=copy / "trajectron", env=env, stdout=subprocess.PIPE)
-    if done.returncode != 0:
+    pipes = {"stdin": subprocess.PIPE, "stdout": subprocess.PIPE, "text": True}
+    return subprocess.Popen(command, cwd=copy / "trajectron", env=env, **pipes)
+
+
+def run_original(worker: subprocess.Popen) -> dict[str, float]:
+    """One repeat of the original's figures, measured by ``worker``."""
+    worker.stdin.write("\n")
+    worker.stdin.flush()
+    line = worker.stdout.readline()
+    if not line:
         sys.exit("the original's run failed (its error above)")
-    return json.loads(done.stdout)
+    return json.loads(line)
 
 
 def _load_environment(path: Path, hyperparams: dict):
@@ -249,23 +262,21 @@ def original_best_of_20(env, hyperparams: dict) -> tuple[float, float]:
 
 
 def original_worker(args: argparse.Namespace) -> None:
-    """In the subprocess: the original's figures as JSON on stdout."""
+    """In the subprocess: for each line on stdin, one repeat of the original's figures as a
+    line of JSON on stdout; the environments are loaded once, before the first."""
     torch.set_num_threads(args.threads)
     torch.manual_seed(123)  # train.py's default --seed
     warnings.filterwarnings("ignore", message=".*does not define `arg_constraints`")
     config = json.loads(_config(args.original_worker, args.fold).read_text())
     hyperparams = {**config, "batch_size": BATCH}  # the saved config says 257
-    figures: dict[str, list[float]] = {}
     with contextlib.redirect_stdout(sys.stderr):
         train = _load_environment(args.pickles / f"{args.fold}_train.pkl", hyperparams)
         val = _load_environment(args.pickles / f"{args.fold}_val.pkl", hyperparams)
-        for repeat in range(args.repeats):
-            print(f"original: repeat {repeat + 1} of {args.repeats}")
+    for _ in sys.stdin:
+        with contextlib.redirect_stdout(sys.stderr):
             measured = original_train(train, hyperparams, args.steps)
             measured += original_best_of_20(val, hyperparams)
-            for label, value in zip(ORIGINAL, measured, strict=True):
-                figures.setdefault(label, []).append(value)
-    print(json.dumps(figures))
+        print(json.dumps(dict(zip(ORIGINAL, measured, strict=True))), flush=True)
 
 
 def ours_train(train: Batch, name: str, steps: int) -> float:
@@ -296,13 +307,27 @@ def ours_best_of_20(val: Batch, name: str, batch_size: int) -> float:
     return len(val) / (time.perf_counter() - start)
 
 
-def run_ours(train: Batch, val: Batch, steps: int, repeats: int) -> dict[str, list[float]]:
-    figures: dict[str, list[float]] = {}
-    for _, name in itertools.product(range(repeats), OURS):
-        figures.setdefault(f"{name} train", []).append(ours_train(train, name, steps))
+def run_ours(train: Batch, val: Batch, steps: int) -> dict[str, float]:
+    """One repeat of our figures."""
+    figures: dict[str, float] = {}
+    for name in OURS:
+        figures[f"{name} train"] = ours_train(train, name, steps)
         for size in (BATCH, 4096):
-            speed = ours_best_of_20(val, name, size)
-            figures.setdefault(f"{name} best-of-20 (B={size})", []).append(speed)
+            figures[f"{name} best-of-20 (B={size})"] = ours_best_of_20(val, name, size)
+    return figures
+
+
+def alternate(
+    worker: subprocess.Popen, train: Batch, val: Batch, args: argparse.Namespace
+) -> dict[str, list[float]]:
+    """Every figure of ``args.repeats`` repeats, each the original's, then ours."""
+    figures: dict[str, list[float]] = {}
+    for repeat in range(args.repeats):
+        print(f"repeat {repeat + 1} of {args.repeats}", file=sys.stderr)
+        measured = run_original(worker)
+        measured |= run_ours(train, val, args.steps)
+        for label, value in measured.items():
+            figures.setdefault(label, []).append(value)
     return figures
 
 
@@ -336,16 +361,7 @@ def table(title: str, rows: dict[str, list[float]], digits: int) -> str:
 
 
 def machine(threads: int) -> dict[str, str | int]:
-    cpuinfo = Path("/proc/cpuinfo")
-    lines = cpuinfo.read_text().splitlines() if cpuinfo.exists() else []
-    names = [line.split(":", 1)[1].strip() for line in lines if line.startswith("model name")]
-    cpu = names[0] if names else platform.processor()
-    return {
-        "cpu": cpu,
-        "cores": os.cpu_count() or 0,
-        "threads": threads,
-        "torch": torch.__version__,
-    }
+    return {**kernels.machine(), "cores": os.cpu_count() or 0, "threads": threads}
 
 
 def main() -> None:
@@ -378,8 +394,8 @@ def main() -> None:
     with tempfile.TemporaryDirectory(prefix="versus-trajectron-") as temp:
         copy = patched_copy(args.trajectron_repo, Path(temp))
         pickles = environment_pickles(copy, args.fold, args.pickles, args.threads)
-        figures = run_original(copy, pickles, args)
-    figures |= run_ours(train, val, args.steps, args.repeats)
+        with start_original(copy, pickles, args) as worker:
+            figures = alternate(worker, train, val, args)
     report = {"machine": machine(args.threads), "fold": args.fold, "steps": args.steps}
     report |= {"figures": figures, "ratios": ratios(figures)}
     print(", ".join(f"{key}: {value}" for key, value in report["machine"].items()))

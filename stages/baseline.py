@@ -1,7 +1,8 @@
-"""Stage ``baseline@{fold, method}``: a Table I baseline (DESIGN §7), trained and tested
-as the backbone is, its metrics under the method's name."""
+"""Stage ``baseline@<fold>-<method>``: a Table I backbone (``baselines.methods``, by
+backbone name) trained on the fold with its own schedule, and its test metrics."""
 
-from amend.config import BASELINE_BACKBONES, BackboneConfig, train_with
+from amend.config.backbone import BackboneConfig
+from amend.config.train import train_with
 from amend.data.batches import load_fold
 from amend.models.registry import build_backbone
 from amend.pipeline import BackboneOutputs, train_and_test
@@ -12,22 +13,23 @@ if __name__ == "__main__":
         __doc__, "fold", "method", "data", "model", "metrics", "errors", "plots"
     )
     seed_everything(params.seed)
-    name = BASELINE_BACKBONES[args.method]
-    backbone = BackboneConfig(**{**params.backbone.model_dump(), "name": name})
-    model = build_backbone(backbone)
-    train_cfg = train_with(params.train, params.baselines.train[args.method])
-    splits = load_fold(args.data)
+    shared = params.backbone
+    backbone = BackboneConfig(
+        name=args.method, n_hypotheses=shared.n_hypotheses, dropout=shared.dropout
+    )
+    model = build_backbone(backbone, params.backbones[args.method])
     train_and_test(
         model,
-        backbone,
-        train_cfg,
-        splits,
+        train_with(params.train, params.baselines.train[args.method]),
+        load_fold(args.data),
         BackboneOutputs(args.model, args.metrics, args.errors, args.plots),
-        params,
-        context=tracking(params),
+        seed=params.seed,
+        augment_deg=params.data.augment_rotation_deg,
+        context=tracking(),
         stage="baseline",
         fold=args.fold,
         method=args.method,
         part=args.method,
+        logged=params.flat(),
         checkpoints=CHECKPOINTS,
     )

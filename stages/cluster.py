@@ -3,7 +3,6 @@
 import mlflow
 import numpy as np
 
-from amend.config import flatten
 from amend.data.batches import load_split
 from amend.figures import latent_projection, mean_futures, save_figure
 from amend.io import save_arrays, write_json
@@ -25,7 +24,7 @@ if __name__ == "__main__":
     args, params = parse_args(__doc__, "fold", "data", "pretrained", "out", "metrics", "plots")
     seed_everything(params.seed)
     cfg = params.cluster
-    with stage_run(tracking(params), "cluster", args.fold, flatten(params, "cluster")):
+    with stage_run(tracking(), "cluster", args.fold, params.flat()):
         model = load_backbone(args.pretrained)
         data = {split: load_split(args.data / f"{split}.npz") for split in SPLITS}
         latent = {s: encode_split(model, d, params.train.eval_batch_size) for s, d in data.items()}

@@ -1,7 +1,8 @@
 """What every stage does the same way: logging, errors, params, seeding, MLflow context.
 
 This is the only place that reads environment variables: ``DVC_ROOT``,
-``DVC_EXP_NAME``, ``MLFLOW_TRACKING_URI`` and ``AMEND_DATA_MIRROR``.
+``DVC_EXP_NAME``, ``MLFLOW_TRACKING_URI`` and ``AMEND_DATA_MIRROR`` (and, in
+``amend/kernels.py``, ``AMEND_KERNELS``).
 """
 
 from __future__ import annotations
@@ -19,7 +20,11 @@ from types import TracebackType
 os.environ.setdefault("MLFLOW_DISABLE_TELEMETRY", "true")
 os.environ.setdefault("DVC_NO_ANALYTICS", "true")
 
-from amend.config import Params, load_params  # noqa: E402
+import yaml  # noqa: E402
+
+from amend.config.core import FOLDS, validate  # noqa: E402
+from amend.config.stage import StageParams, stage_params  # noqa: E402
+from amend.config.tracking import TrackingConfig  # noqa: E402
 from amend.errors import InputError  # noqa: E402
 from amend.tracking import Tracking, default_uri  # noqa: E402
 
@@ -39,10 +44,18 @@ def _excepthook(
         sys.__excepthook__(kind, error, traceback)
 
 
-def parse_args(description: str, *arguments: str) -> tuple[argparse.Namespace, Params]:
+def stage_name(fold: str | None, method: str | None) -> str:
+    """The DVC stage this process runs: its script's name, ``@<fold>``, ``-<method>``."""
+    script = Path(sys.argv[0]).stem.replace("_", "-")
+    return script + (f"@{fold}" if fold else "") + (f"-{method}" if method else "")
+
+
+def parse_args(description: str, *arguments: str) -> tuple[argparse.Namespace, StageParams]:
     """Parse ``--name value`` arguments (paths as Path, ``--fold`` and ``--method`` as
-    str, each checked against params.yaml); load params. From here on an uncaught
-    ``InputError`` ends the stage with its message alone (exit status 1)."""
+    str); load the params that dvc.yaml declares for this stage, and only those. From
+    here on an uncaught ``InputError`` ends the stage with its message alone (exit 1)."""
+    import dvc.api
+
     sys.excepthook = _excepthook
     logging.basicConfig(level=logging.INFO, format="%(levelname)s %(name)s: %(message)s")
     parser = argparse.ArgumentParser(description=description)
@@ -50,13 +63,15 @@ def parse_args(description: str, *arguments: str) -> tuple[argparse.Namespace, P
         kind = str if argument in ("fold", "method") else Path
         parser.add_argument(f"--{argument}", required=True, type=kind)
     args = parser.parse_args()
-    params = load_params(PARAMS)
-    if getattr(args, "fold", None) is not None and args.fold not in params.folds:
-        raise InputError(f"--fold {args.fold}: not in params.yaml folds {params.folds}")
-    methods = params.baselines.methods
-    if getattr(args, "method", None) is not None and args.method not in methods:
-        raise InputError(f"--method {args.method}: not in params.yaml baselines.methods {methods}")
-    return args, params
+    fold, method = getattr(args, "fold", None), getattr(args, "method", None)
+    if fold is not None and fold not in FOLDS:
+        raise InputError(f"--fold {fold}: not one of the folds {list(FOLDS)}")
+    stage = stage_name(fold, method)
+    try:
+        declared = dvc.api.params_show(stages=[stage])
+    except Exception as error:  # DVC's own errors: no such stage, no dvc.yaml
+        raise InputError(f"stage {stage}: its params in dvc.yaml: {error}") from None
+    return args, stage_params(stage, PARAMS, declared)
 
 
 def data_mirror() -> Path | None:
@@ -69,16 +84,20 @@ def _git(root: Path, *args: str) -> str:
     return result.stdout.strip() if result.returncode == 0 else "unknown"
 
 
-def tracking(params: Params) -> Tracking:
-    """The MLflow context of this pipeline execution (see README, "Tracking")."""
+def tracking() -> Tracking:
+    """The MLflow context of this pipeline execution (see README, "Tracking"): the
+    experiment of params.yaml's ``tracking`` section, and one parent run per commit and
+    whole params.yaml. No stage declares these: they group runs, and change no output."""
     root = Path(os.environ.get("DVC_ROOT", Path.cwd())).resolve()
     commit = _git(Path.cwd(), "rev-parse", "HEAD")
     experiment_name = os.environ.get("DVC_EXP_NAME", "")
-    digest = hashlib.sha256(json.dumps(params.model_dump(), sort_keys=True).encode()).hexdigest()
+    raw = yaml.safe_load(PARAMS.read_text()) or {}
+    section = validate(TrackingConfig, raw.get("tracking"), "tracking", str(PARAMS))
+    digest = hashlib.sha256(json.dumps(raw, sort_keys=True).encode()).hexdigest()
     return Tracking(
         uri=os.environ.get("MLFLOW_TRACKING_URI", default_uri(root)),
         root=root,
-        experiment=params.tracking.experiment,
+        experiment=section.experiment,
         # the same experiment name on a later baseline commit is a new pipeline execution
         pipeline="-".join(filter(None, (experiment_name, commit[:7], digest[:8]))),
         tags={"mlflow.source.git.commit": commit, "amend.dvc_exp": experiment_name},

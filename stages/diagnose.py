@@ -16,7 +16,7 @@ if __name__ == "__main__":
         __doc__, "fold", "data", "pretrained", "clusters", "ranking", "metrics", "labels"
     )
     seed_everything(params.seed)
-    with stage_run(tracking(params), "diagnose", args.fold, {"seed": params.seed}):
+    with stage_run(tracking(), "diagnose", args.fold, params.flat()):
         backbone = load_backbone(args.pretrained)
         ranking, clusters = load_arrays(args.ranking), load_arrays(args.clusters)
         data = {s: load_split(args.data / f"{s}.npz") for s in ("train", "val")}

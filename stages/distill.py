@@ -8,6 +8,7 @@ import torch
 from amend.beyond.ensemble import Distilled
 from amend.data.batches import load_fold
 from amend.io import load_arrays
+from amend.models.registry import backbone_settings
 from amend.pipeline import BackboneOutputs, train_and_test
 from stages.common import CHECKPOINTS, parse_args, seed_everything, tracking
 
@@ -21,18 +22,19 @@ if __name__ == "__main__":
     train, val, test = load_fold(args.data)
     teacher = torch.from_numpy(load_arrays(args.teacher)["train"])  # (N, K, T_pred, 2) world
     train = dataclasses.replace(train, label=teacher)
-    model = Distilled(params.backbone, params.beyond.distill.weight)
+    settings = backbone_settings("ewta", params.backbones["ewta"])
+    model = Distilled(params.backbone, settings, params.beyond.distill.weight)
     train_and_test(
         model,
-        params.backbone,
         params.train,
         (train, val, test),
         BackboneOutputs(args.model, args.metrics, args.errors, args.plots),
-        params,
-        context=tracking(params),
+        seed=params.seed,
+        augment_deg=params.data.augment_rotation_deg,
+        context=tracking(),
         stage="distill",
         fold=args.fold,
         method="distilled",
-        logged={"beyond.distill.weight": params.beyond.distill.weight},
+        logged=params.flat(),
         checkpoints=CHECKPOINTS,
     )

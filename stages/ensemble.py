@@ -16,8 +16,7 @@ if __name__ == "__main__":
     seed_everything(params.seed)
     k, iterations = params.backbone.n_hypotheses, params.beyond.ensemble.iterations
     size = params.train.eval_batch_size
-    logged = {"cluster.n_clusters": params.cluster.n_clusters, "iterations": iterations}
-    with stage_run(tracking(params), "ensemble", args.fold, logged):
+    with stage_run(tracking(), "ensemble", args.fold, params.flat()):
         experts = load_experts(args.experts, params.cluster.n_clusters)
         train, test = (load_split(args.data / f"{split}.npz") for split in ("train", "test"))
         save_arrays(

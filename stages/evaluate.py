@@ -3,7 +3,6 @@
 import mlflow
 import torch
 
-from amend.config import flatten
 from amend.data.batches import load_split
 from amend.io import load_arrays, save_errors, write_csv, write_json
 from amend.metrics import tail_table
@@ -23,8 +22,7 @@ if __name__ == "__main__":
     )  # fmt: skip
     seed_everything(params.seed)
     n_clusters, size = params.cluster.n_clusters, params.train.eval_batch_size
-    logged = {"seed": params.seed, **flatten(params, "cluster", "expert", "route")}
-    with stage_run(tracking(params), "evaluate", args.fold, logged):
+    with stage_run(tracking(), "evaluate", args.fold, params.flat()):
         backbone = load_backbone(args.pretrained)
         experts = load_experts(args.experts, n_clusters)
         clusters = load_arrays(args.clusters)

@@ -6,9 +6,9 @@ import mlflow
 import pandas as pd
 import torch
 
-from amend.config import flatten
 from amend.data.batches import load_split
 from amend.io import load_arrays, load_checkpoint, save_checkpoint, write_csv, write_json
+from amend.models.registry import backbone_config, backbone_settings
 from amend.moe.experts import expert_path, train_experts
 from amend.tracking import flat_metrics, log_epoch, stage_run
 from stages.common import CHECKPOINTS, parse_args, seed_everything, tracking
@@ -25,13 +25,12 @@ if __name__ == "__main__":
     n_experts = params.cluster.n_clusters
     processes = min(n_experts, 2 * (os.cpu_count() or 1))  # single-thread workers
     results = train_experts(train, val, labels, pretrained, params, processes, CHECKPOINTS)
-    logged = {"seed": params.seed, "data.augment_rotation_deg": params.data.augment_rotation_deg}
-    logged.update(flatten(params, "backbone", "train", "cluster", "expert"))
-    context, summary = tracking(params), {}
+    name = params.backbone.name
+    config = backbone_config(params.backbone, backbone_settings(name, params.backbones[name]))
+    context, summary, logged = tracking(), {}, params.flat()
     for c, result in enumerate(results):
         with stage_run(context, "experts", args.fold, logged | {"expert": c}, part=f"expert{c}"):
             curve = [log_epoch(epoch) for epoch in result.history]  # logged once trained
-            config = params.backbone.model_dump()
             save_checkpoint(expert_path(args.out, c), result.state_dict, config)
             write_csv(args.plots / f"expert{c}.csv", pd.DataFrame(curve))
             best = result.history[result.best_epoch - 1].val

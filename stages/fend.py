@@ -6,7 +6,8 @@ from functools import partial
 
 import torch
 
-from amend.config import BackboneConfig, train_with
+from amend.config.backbone import BackboneConfig
+from amend.config.train import train_with
 from amend.data.batches import load_fold
 from amend.errors import InputError
 from amend.io import load_arrays
@@ -20,8 +21,9 @@ if __name__ == "__main__":
         __doc__, "fold", "data", "classes", "model", "metrics", "errors", "plots"
     )
     seed_everything(params.seed)
-    backbone = BackboneConfig(**{**params.backbone.model_dump(), "name": "fend"})
-    model = build_backbone(backbone)
+    shared = params.backbone
+    backbone = BackboneConfig(name="fend", n_hypotheses=shared.n_hypotheses, dropout=shared.dropout)
+    model = build_backbone(backbone, params.backbones["fend"])
     train, val, test = load_fold(args.data)
     labels = torch.from_numpy(load_arrays(args.classes)["train_labels"]).long()
     if len(labels) != len(train):
@@ -32,16 +34,16 @@ if __name__ == "__main__":
     train_cfg = train_cfg.model_copy(update={"max_steps": steps})  # fend.epochs whole epochs
     train_and_test(
         model,
-        backbone,
         train_cfg,
         (train, val, test),
         BackboneOutputs(args.model, args.metrics, args.errors, args.plots),
-        params,
-        context=tracking(params),
+        seed=params.seed,
+        augment_deg=params.data.augment_rotation_deg,
+        context=tracking(),
         stage="fend",
         fold=args.fold,
         method="fend",
-        logged={"fend.epochs": params.fend.epochs, "fend.granularities": params.fend.granularities},
+        logged=params.flat(),
         n_schedule=partial(n_schedule, n_hypotheses=backbone.n_hypotheses),
         epoch_start=lambda epoch: model.start_epoch(epoch, train, train_cfg.eval_batch_size),
     )

@@ -6,7 +6,7 @@ import mlflow
 import pandas as pd
 import torch
 
-from amend.config import train_with
+from amend.config.train import train_with
 from amend.data.batches import load_split
 from amend.io import save_checkpoint, write_csv
 from amend.models.fend import TrajectoryAutoencoder
@@ -25,12 +25,8 @@ if __name__ == "__main__":
         for split in (load_split(args.data / f"{s}.npz") for s in ("train", "val"))
     )
     train_cfg = train_with(params.train, params.fend.autoencoder_train)
-    logged = {
-        "seed": params.seed,
-        "fend.autoencoder_samples": n,
-        **{f"train.{k}": v for k, v in train_cfg.model_dump().items()},
-    }
-    with stage_run(tracking(params), "fend-autoencoder", args.fold, logged):
+    logged = params.flat() | {f"train.{k}": v for k, v in train_cfg.model_dump().items()}
+    with stage_run(tracking(), "fend-autoencoder", args.fold, logged):
         curve: list[dict[str, float]] = []
         result = fit(
             model,

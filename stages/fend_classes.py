@@ -16,8 +16,7 @@ if __name__ == "__main__":
     args, params = parse_args(__doc__, "fold", "data", "autoencoder", "out", "metrics")
     seed_everything(params.seed)
     cfg = params.fend
-    logged = {"fend.granularities": cfg.granularities, "fend.n_init": cfg.n_init}
-    with stage_run(tracking(params), "fend-classes", args.fold, logged):
+    with stage_run(tracking(), "fend-classes", args.fold, params.flat()):
         model = TrajectoryAutoencoder()
         model.load_state_dict(load_checkpoint(args.autoencoder)["state_dict"])
         train = load_split(args.data / "train.npz")

@@ -10,9 +10,9 @@ from amend.tracking import stage_run
 from stages.common import data_mirror, parse_args, tracking
 
 if __name__ == "__main__":
-    args, params = parse_args(__doc__, "out")
+    args, _ = parse_args(__doc__, "out")
     mirror = data_mirror()
-    with stage_run(tracking(params), "fetch", None, {}):
+    with stage_run(tracking(), "fetch", None, {}):
         fetch(args.out, mirror)
         mlflow.log_params({"source": str(mirror) if mirror else SOURCE_URL})
         mlflow.log_metric("n_files", len(manifest()))

@@ -5,7 +5,6 @@ import logging
 import mlflow
 import pandas as pd
 
-from amend.config import flatten
 from amend.data import T_HIST
 from amend.data.folds import build_split
 from amend.data.raw import SCENES, split_files
@@ -17,8 +16,7 @@ if __name__ == "__main__":
     args, params = parse_args(__doc__, "fold", "raw", "out")
     if params.data.derivative == "central":
         logging.warning("data.derivative=central: legacy protocol, inputs leak the future")
-    logged = {k: v for k, v in flatten(params, "data").items() if "augment" not in k}
-    with stage_run(tracking(params), "fold-split", args.fold, logged):
+    with stage_run(tracking(), "fold-split", args.fold, params.flat()):
         for split in ("train", "val", "test"):
             files = [(scene, args.raw / name) for scene, name in split_files(args.fold, split)]
             history = T_HIST if split == "test" else params.data.min_history

@@ -8,18 +8,18 @@ from stages.common import CHECKPOINTS, parse_args, seed_everything, tracking
 if __name__ == "__main__":
     args, params = parse_args(__doc__, "fold", "data", "model", "metrics", "errors", "plots")
     seed_everything(params.seed)
-    model = build_backbone(params.backbone)
-    splits = load_fold(args.data)
+    model = build_backbone(params.backbone, params.backbones[params.backbone.name])
     train_and_test(
         model,
-        params.backbone,
         params.train,
-        splits,
+        load_fold(args.data),
         BackboneOutputs(args.model, args.metrics, args.errors, args.plots),
-        params,
-        context=tracking(params),
+        seed=params.seed,
+        augment_deg=params.data.augment_rotation_deg,
+        context=tracking(),
         stage="pretrain",
         fold=args.fold,
         method="ewta",
+        logged=params.flat(),
         checkpoints=CHECKPOINTS,
     )

@@ -3,7 +3,6 @@
 import mlflow
 import numpy as np
 
-from amend.config import flatten
 from amend.data.batches import load_split
 from amend.io import load_arrays, save_arrays, write_json
 from amend.moe.experts import load_experts
@@ -17,7 +16,7 @@ if __name__ == "__main__":
     args, params = parse_args(__doc__, "fold", "data", "experts", "clusters", "out", "metrics")
     seed_everything(params.seed)
     n_clusters = params.cluster.n_clusters
-    with stage_run(tracking(params), "rank", args.fold, flatten(params, "cluster")):
+    with stage_run(tracking(), "rank", args.fold, params.flat()):
         experts = load_experts(args.experts, n_clusters)
         clusters = load_arrays(args.clusters)
         arrays, metrics = {}, {}

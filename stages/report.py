@@ -6,11 +6,10 @@ from pathlib import Path
 import mlflow
 import pandas as pd
 
-from amend.config import flatten
 from amend.figures import save_figure
 from amend.io import atomic_path, load_errors, read_csv, read_json, write_csv, write_json
 from amend.records import load_index, load_record
-from amend.report.common import merge_fold, summarise
+from amend.report.common import Names, merge_fold, summarise
 from amend.report.long import long_table, paper_table
 from amend.report.pages import Inputs, build
 from amend.report.run import Run, legacy_run, merge_errors
@@ -44,7 +43,11 @@ def this_run(args, params) -> Run:
         per_fold[fold] = merge_fold({str(f): read_json(f) for f in files})
         if npz := sorted((args.folds / fold).glob("*.npz")):
             errors[fold] = merge_errors({str(f): load_errors(f) for f in npz})
-    setup = {"seed": params.seed, **flatten(params, "cluster", "expert", "route")}
+    setup = {
+        key: value
+        for key, value in params.flat().items()
+        if key == "seed" or key.split(".")[0] in ("cluster", "expert", "route")
+    }
     summary = summarise(per_fold, params.data.derivative, setup)
     fold = FIG2_FOLD if FIG2_FOLD in params.folds else params.folds[0]
     return Run(per_fold, summary, errors, matrix=(fold, args.matrices / f"{fold}.csv"))
@@ -59,8 +62,9 @@ if __name__ == "__main__":
     this = this_run(args, params)
     legacy = legacy_run(records, index.legacy, FIG2_FOLD)
     curves = learning_curves(args.plots, params.folds)
-    inputs = Inputs(this, legacy, records, index, curves, params.seed, read_json(args.costs))
-    context = tracking(params)
+    costs, names = read_json(args.costs), Names.of(params.backbones)
+    inputs = Inputs(this, legacy, records, index, curves, params.seed, costs, names)
+    context = tracking()
     with stage_run(context, "report", None, {}):
         pages, figures = build(inputs)
         write_json(args.summary, this.summary)
@@ -75,4 +79,4 @@ if __name__ == "__main__":
         mlflow.log_metrics(metrics)
         for name in (*pages, "table1.csv", *figures):
             mlflow.log_artifact(str(args.reports / name), "reports")
-    log_to_parent(context, flatten(params), metrics)
+    log_to_parent(context, params.flat(), metrics)

@@ -6,7 +6,6 @@ import mlflow
 import pandas as pd
 import torch
 
-from amend.config import flatten
 from amend.data.batches import load_split
 from amend.io import load_arrays, save_checkpoint, write_csv, write_json
 from amend.models.registry import load_backbone
@@ -28,8 +27,7 @@ if __name__ == "__main__":
         )
         for split in ("train", "val")
     )
-    logged = {"seed": params.seed, **flatten(params, "train", "cluster")}
-    with stage_run(tracking(params), "router", args.fold, logged):
+    with stage_run(tracking(), "router", args.fold, params.flat()):
         router = Router(load_backbone(args.pretrained).encoder, params.cluster.n_clusters)
         curve: list[dict[str, float]] = []
         result = fit(

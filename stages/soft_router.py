@@ -7,7 +7,6 @@ import torch
 
 from amend.beyond.routing import routed, train_soft_router
 from amend.beyond.select import best, tail_score
-from amend.config import flatten
 from amend.data.batches import load_split
 from amend.io import load_arrays, save_checkpoint, save_errors, write_csv, write_json
 from amend.metrics import tail_table
@@ -27,8 +26,7 @@ if __name__ == "__main__":
     train, val, test = (load_split(args.data / f"{s}.npz") for s in ("train", "val", "test"))
     ranking = {key: torch.from_numpy(value) for key, value in load_arrays(args.ranking).items()}
     encoder = load_backbone(args.pretrained).encoder
-    context, size = tracking(params), params.train.eval_batch_size
-    logged = {"seed": params.seed, **flatten(params, "train", "cluster")}
+    context, size, logged = tracking(), params.train.eval_batch_size, params.flat()
     routers, scores = {}, {}
     for tau in params.beyond.soft_router.temperatures_m:
         with stage_run(context, "soft-router", args.fold, logged | {"tau_m": tau}, f"tau{tau}"):

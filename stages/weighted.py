@@ -6,10 +6,10 @@ import pandas as pd
 
 from amend.beyond.select import best, tail_score
 from amend.beyond.weighting import train_weighted
-from amend.config import flatten
 from amend.data.batches import load_fold
 from amend.io import save_checkpoint, save_errors, write_csv, write_json
 from amend.metrics import tail_table
+from amend.models.registry import backbone_config
 from amend.tracking import epoch_logger, flat_metrics, stage_run
 from amend.train import evaluate
 from stages.common import CHECKPOINTS, parse_args, seed_everything, tracking
@@ -20,8 +20,7 @@ if __name__ == "__main__":
     )
     seed_everything(params.seed)
     train, val, test = load_fold(args.data)
-    context, size = tracking(params), params.train.eval_batch_size
-    logged = {"seed": params.seed, **flatten(params, "backbone", "train")}
+    context, size, logged = tracking(), params.train.eval_batch_size, params.flat()
     models, scores = {}, {}
     for beta in params.beyond.weighted.betas:
         with stage_run(context, "weighted", args.fold, logged | {"beta": beta}, f"beta{beta}"):
@@ -38,7 +37,9 @@ if __name__ == "__main__":
     chosen = best(scores)
     with stage_run(context, "weighted", args.fold, logged | {"chosen_beta": chosen}):
         model = models[chosen]
-        save_checkpoint(args.model, model.state_dict(), params.backbone.model_dump())
+        save_checkpoint(
+            args.model, model.state_dict(), backbone_config(model.config, model.settings)
+        )
         ade, fde = evaluate(model, test, size)  # the test split, once, by the chosen model
         metrics = {"n_test": len(test), "weighted": tail_table(ade, fde, test.difficulty)}
         save_errors(args.errors, test.difficulty, {"weighted": (ade, fde)})

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import amend  # noqa: F401  first: pins torch's CPU kernels before any test loads torch
+
+# isort: split
 import os
 import shutil
 from collections.abc import Callable, Iterable
@@ -78,7 +81,7 @@ def tracks_file(tmp_path: Path) -> Callable[..., Path]:
 @pytest.fixture(scope="session")
 def hotel(mirror: Path, tmp_path_factory: pytest.TempPathFactory):
     """A real split (hotel test, 1197 samples) built from the mirror, as a Batch."""
-    from amend.config import DataConfig
+    from amend.config.data import DataConfig
     from amend.data import T_HIST
     from amend.data.batches import load_split
     from amend.data.folds import build_split

@@ -7,16 +7,17 @@ from pathlib import Path
 import pytest
 import yaml
 
-from amend.config import (
-    FOLDS,
-    ConfigError,
-    Params,
-    flatten,
-    load_params,
-    parse_params,
-    train_with,
-)
+from amend.config.core import FOLDS, ConfigError
+from amend.config.params import Params, flatten, load_params, parse_params
+from amend.config.train import train_with
 from amend.errors import InputError
+
+BACKBONES = yaml.safe_load((Path(__file__).parents[1] / "params.yaml").read_text())["backbones"]
+
+
+def _parse(raw: dict | None) -> Params:
+    """``raw`` with the project's backbones section (the one section without defaults)."""
+    return parse_params({"backbones": BACKBONES, **(raw or {})})
 
 
 def test_repo_params_yaml_loads_with_the_documented_values(repo: Path) -> None:
@@ -32,13 +33,20 @@ def test_repo_params_yaml_loads_with_the_documented_values(repo: Path) -> None:
 
 
 def test_empty_params_give_the_defaults() -> None:
-    params = parse_params(None)
-    assert params == Params()
+    params = _parse(None)
+    assert params == Params(backbones=BACKBONES)
     assert tuple(params.folds) == FOLDS
 
 
+def test_backbones_have_no_default_and_names_must_be_backbones() -> None:
+    with pytest.raises(ConfigError, match="backbones: Field required"):
+        parse_params({})
+    with pytest.raises(ConfigError, match="backbone.name: 'lstm' is not a key of backbones"):
+        _parse({"backbone": {"name": "lstm"}})
+
+
 def test_params_are_frozen() -> None:
-    params = parse_params({})
+    params = _parse({})
     with pytest.raises(ValueError):
         params.data.radius_m = 5.0  # type: ignore[misc]
 
@@ -47,7 +55,7 @@ def test_params_are_frozen() -> None:
     ("raw", "key", "allowed"),
     [
         ({"expert": {"alhpa": 0.3}}, "expert.alhpa", ["alpha", "init"]),
-        ({"dataa": {}}, "dataa", ["cluster", "data", "expert", "folds", "seed", "tracking"]),
+        ({"dataa": {}}, "dataa", ["backbones", "cluster", "data", "folds", "seed", "tracking"]),
         ({"data": {"radius": 3.0}}, "data.radius", ["min_history", "radius_m"]),
         (
             {"baselines": {"train": {"trajectron": {"lr_dcay": 0.9}, "contrastive": {}}}},
@@ -58,7 +66,7 @@ def test_params_are_frozen() -> None:
 )
 def test_unknown_key_is_named_with_the_allowed_keys(raw: dict, key: str, allowed: list) -> None:
     with pytest.raises(ConfigError) as error:
-        parse_params(raw)
+        _parse(raw)
     message = str(error.value)
     assert key in message
     assert "unknown key" in message
@@ -69,7 +77,7 @@ def test_unknown_key_is_named_with_the_allowed_keys(raw: dict, key: str, allowed
 
 def test_every_bad_key_is_reported_at_once() -> None:
     with pytest.raises(ConfigError) as error:
-        parse_params({"expert": {"alhpa": 0.3}, "cluster": {"n_clusters": 0}})
+        _parse({"expert": {"alhpa": 0.3}, "cluster": {"n_clusters": 0}})
     assert "expert.alhpa" in str(error.value)
     assert "cluster.n_clusters" in str(error.value)
 
@@ -77,7 +85,7 @@ def test_every_bad_key_is_reported_at_once() -> None:
 def test_a_config_error_is_an_input_error() -> None:
     # stages print an InputError as its message alone (tests/test_stage_errors.py)
     with pytest.raises(InputError):
-        parse_params({"expert": {"alpha": 2.0}})
+        _parse({"expert": {"alpha": 2.0}})
 
 
 @pytest.mark.parametrize(
@@ -95,7 +103,7 @@ def test_a_config_error_is_an_input_error() -> None:
         ({"data": {"min_history": 1}}, "data.min_history"),
         ({"data": {"min_history": 9}}, "data.min_history"),
         ({"folds": []}, "folds"),
-        ({"baselines": {"methods": ["ewta"]}}, "baselines.methods"),  # a baseline, not the backbone
+        ({"baselines": {"methods": ["lstm"], "train": {"lstm": {}}}}, "baselines.methods"),
         ({"baselines": {"methods": []}}, "baselines.methods"),
         ({"backbone": {"name": "lstm"}}, "backbone.name"),
         ({"fend": {"granularities": [20, 1]}}, "fend.granularities"),
@@ -113,13 +121,13 @@ def test_a_config_error_is_an_input_error() -> None:
 )
 def test_bad_value_is_named(raw: dict, key: str) -> None:
     with pytest.raises(ConfigError) as error:
-        parse_params(raw)
+        _parse(raw)
     assert key in str(error.value)
 
 
 def test_out_of_range_message_says_the_range_and_the_value() -> None:
     with pytest.raises(ConfigError) as error:
-        parse_params({"expert": {"alpha": 1.5}})
+        _parse({"expert": {"alpha": 1.5}})
     message = str(error.value)
     assert "less than or equal to 1" in message
     assert "1.5" in message
@@ -127,12 +135,12 @@ def test_out_of_range_message_says_the_range_and_the_value() -> None:
 
 def test_integer_radius_is_accepted_as_a_float() -> None:
     # `dvc exp run -S data.radius_m=3` writes an int into params.yaml.
-    assert parse_params({"data": {"radius_m": 3}}).data.radius_m == 3.0
+    assert _parse({"data": {"radius_m": 3}}).data.radius_m == 3.0
 
 
 def test_load_params_names_the_file(tmp_path: Path) -> None:
     path = tmp_path / "params.yaml"
-    path.write_text(yaml.safe_dump({"expert": {"alpha": 2.0}}))
+    path.write_text(yaml.safe_dump({"backbones": BACKBONES, "expert": {"alpha": 2.0}}))
     with pytest.raises(ConfigError) as error:
         load_params(path)
     assert str(path) in str(error.value)
@@ -143,14 +151,15 @@ def test_a_baseline_schedule_changes_only_its_train_keys(repo: Path) -> None:
     params = load_params(repo / "params.yaml")
     trajectron = train_with(params.train, params.baselines.train["trajectron"])
     assert trajectron.lr_decay == 0.9999  # DESIGN §7
-    assert trajectron.model_dump() == {**params.train.model_dump(), "lr_decay": 0.9999}
+    changed = {"lr_decay": 0.9999, "eval_batch_size": 256}  # its fastest best-of-20 batch
+    assert trajectron.model_dump() == {**params.train.model_dump(), **changed}
     assert train_with(params.train, params.baselines.train["contrastive"]) == params.train
     fend = train_with(params.train, params.fend.train)
     assert (fend.lr, fend.lr_decay, fend.batch_size) == (3e-3, 0.9999, 256)
 
 
 def test_flatten_gives_section_dot_key_names() -> None:
-    params = parse_params({"data": {"radius_m": 2.5}, "seed": 7})
+    params = _parse({"data": {"radius_m": 2.5}, "seed": 7})
     data = flatten(params, "data")
     assert data["data.radius_m"] == 2.5
     assert data["data.derivative"] == "backward"

@@ -4,13 +4,14 @@ from __future__ import annotations
 
 import hashlib
 import json
-import platform
 from pathlib import Path
 
 import pytest
 import torch
 
-from amend.config import BackboneConfig, TrainConfig
+from amend import kernels
+from amend.config.backbone import BackboneConfig
+from amend.config.train import TrainConfig
 from amend.errors import InputError
 from amend.io import load_checkpoint, save_checkpoint
 from amend.models.registry import build_backbone
@@ -19,14 +20,6 @@ from amend.train import evaluate, fit, resolve_device, trajectory_validation
 REFERENCE = Path(__file__).parent / "data" / "cpu_reference.json"
 NO_CUDA = "no CUDA device (torch.cuda.is_available() is False): the CUDA path is not run"
 cuda = pytest.mark.skipif(not torch.cuda.is_available(), reason=NO_CUDA)
-
-
-def cpu_model() -> str:
-    """The CPU's model name: bit-identity holds on one kind of CPU."""
-    for line in Path("/proc/cpuinfo").read_text().splitlines():
-        if line.startswith("model name"):
-            return line.split(":", 1)[1].strip()
-    return platform.processor()
 
 
 def tiny_training(data, device: str, bf16: bool = False) -> tuple[dict, torch.Tensor, torch.Tensor]:
@@ -61,13 +54,16 @@ def test_auto_is_the_cpu_without_cuda_and_cuda_without_one_is_an_error():
 
 
 def test_cpu_training_is_bit_identical_to_the_committed_reference(hotel):
-    # the reference was made by the loop before it knew devices (same digest, same CPU)
+    """On any CPU with AVX2, whatever its model: torch's kernels are pinned to AVX2
+    (amend/kernels.py), so only another torch version or a CPU without AVX2 may differ."""
     reference = json.loads(REFERENCE.read_text())
     state, ade, fde = tiny_training(hotel, "cpu")
     assert all(value.device.type == "cpu" for value in state.values())
-    if cpu_model() != reference["cpu"] or torch.__version__ != reference["torch"]:
-        pytest.skip(f"reference made on {reference['cpu']}, torch {reference['torch']}")
-    assert digest(state, ade, fde) == reference["digest"]
+    if torch.__version__ != reference["torch"]:
+        pytest.skip(f"reference made with torch {reference['torch']}, this is {torch.__version__}")
+    if kernels.setting() != "pinned":
+        pytest.skip("torch's kernels are not pinned here (no AVX2, or AMEND_KERNELS=native)")
+    assert digest(state, ade, fde) == reference["digest"], f"made on {reference['cpu']}"
     auto = tiny_training(hotel, "auto") if not torch.cuda.is_available() else None
     assert auto is None or digest(*auto) == reference["digest"]
 

@@ -1,4 +1,5 @@
-"""amend.records: the index of experiment records and its checks; the committed records."""
+"""amend.records: the index of experiment records, its checks and additions; where
+amend.export puts a file; the committed records."""
 
 from __future__ import annotations
 
@@ -9,8 +10,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-from amend.cli.record import add_to_index, changed_params, destination
-from amend.records import RecordError, load_index, load_record
+from amend.export import changed_params, destination
+from amend.records import RecordError, add_to_index, load_index, load_record
 from amend.report.common import summarise
 
 

@@ -13,13 +13,14 @@ import pytest
 import torch
 
 from amend.cli.score import report, score
-from amend.config import DataConfig
-from amend.data import T_HIST
+from amend.config.data import DataConfig
+from amend.data import T_HIST, T_PRED
 from amend.data.folds import build_split
 from amend.data.raw import split_files
 from amend.io import load_errors, save_arrays
 from amend.metrics import min_ade_fde, tail_table
 from amend.scoring import PredictionError, split_keys
+from tests.report.fixtures import NAMES
 
 
 @pytest.fixture(scope="module")
@@ -36,19 +37,25 @@ def _split(folds: Path) -> dict[str, np.ndarray]:
         return dict(arrays)
 
 
+def _centred(folds: Path, seed: int = 0) -> np.ndarray:
+    """20 noisy copies of the ground truth, float32, in the split's order and centred frame."""
+    future = _split(folds)["fut_m"]
+    noise = np.random.default_rng(seed).normal(0, 0.3, (len(future), 20, *future.shape[1:]))
+    return (future[:, None] + noise).astype(np.float32)
+
+
 def _predictions(folds: Path, seed: int = 0) -> dict[str, np.ndarray]:
-    """20 noisy copies of the ground truth, rows in a shuffled order."""
+    """``_centred`` in the raw files' world frame as amend.cli.predict writes it (+ offset_m,
+    float64), rows in a shuffled order."""
     split = _split(folds)
-    rng = np.random.default_rng(seed)
-    future = split["fut_m"]
-    pred = future[:, None] + rng.normal(0, 0.3, (len(future), 20, *future.shape[1:]))
+    pred = _centred(folds, seed) + split["offset_m"][:, None, None]
     scenes, frames, tracks = zip(*split_keys(split), strict=True)
-    order = rng.permutation(len(future))
+    order = np.random.default_rng(seed).permutation(len(pred))
     return {
         "scene": np.array(scenes)[order],
         "frame": np.array(frames)[order],
         "track": np.array(tracks)[order],
-        "pred": pred[order].astype(np.float32),
+        "pred": pred[order],
     }
 
 
@@ -59,21 +66,71 @@ def _write(tmp_path: Path, arrays: dict[str, np.ndarray], name: str = "mine.npz"
 
 
 def test_a_file_is_scored_on_the_test_order_and_tail(folds, tmp_path):
-    arrays = _predictions(folds)
-    payload, (difficulty, errors) = score(_write(tmp_path, arrays), "hotel", "mine", folds)
+    payload, (difficulty, errors) = score(
+        _write(tmp_path, _predictions(folds)), "hotel", "mine", folds
+    )
     split = _split(folds)
-    unshuffled = np.empty_like(arrays["pred"])
-    rows = {key: i for i, key in enumerate(split_keys(split))}
-    for i, key in enumerate(zip(arrays["scene"], arrays["frame"], arrays["track"], strict=True)):
-        unshuffled[rows[(str(key[0]), int(key[1]), int(key[2]))]] = arrays["pred"][i]
+    # back in the centred frame the very float32 positions: the pipeline's own numbers
     future = torch.from_numpy(split["fut_m"])
-    ade, fde = min_ade_fde(torch.from_numpy(unshuffled), future)
+    ade, fde = min_ade_fde(torch.from_numpy(_centred(folds)), future)
     expected = tail_table(ade, fde, torch.from_numpy(split["difficulty"]))
     assert payload == {"n_test": len(future), "mine": expected}
     assert torch.equal(errors["mine"][1], fde)
-    text = report(payload, (difficulty, errors), "hotel", "mine", tmp_path)  # no EWTA there
+    text = report(payload, (difficulty, errors), "hotel", "mine", tmp_path, NAMES)  # no EWTA
     assert "# mine on hotel's test split (1197 samples)" in text and "rel_top1" in text
     assert "| hotel   | mine" in text
+
+
+def _raw_fan(mirror: Path, split: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """A constant-velocity fan (N, 20, T_PRED, 2) of the split's samples and their true
+    futures (N, T_PRED, 2), both straight from biwi_hotel.txt's coordinates, never centred."""
+    rows = np.loadtxt(mirror / "all_data/biwi_hotel.txt")  # frame, track, x, y
+    position = {(f, t): xy for f, t, xy in zip(rows[:, 0], rows[:, 1], rows[:, 2:], strict=True)}
+    # a key's frame counts 0.4 s steps (10 raw frames) from the file's first frame
+    steps = split["frame"][:, None] + np.arange(-1, T_PRED + 1)  # t - 1, t, t + 1 .. t + 12
+    raw_frames = (steps + rows[:, 0].min() // 10) * 10
+    xy = np.array(
+        [
+            [position[(f, t)] for f in frames]
+            for frames, t in zip(raw_frames, split["track"], strict=True)
+        ]
+    )  # (N, 2 + T_PRED, 2)
+    current, velocity = xy[:, 1], xy[:, 1] - xy[:, 0]  # velocity: metres per step
+    angle = np.linspace(-0.5, 0.5, 20)  # the fan: the last velocity turned by ±0.5 rad
+    turn = np.stack([np.cos(angle), -np.sin(angle), np.sin(angle), np.cos(angle)], -1)
+    fan = np.einsum("kij,nj->nki", turn.reshape(20, 2, 2), velocity)  # (N, 20, 2)
+    steps_ahead = np.arange(1, T_PRED + 1)[:, None]  # (T_PRED, 1)
+    return current[:, None, None] + steps_ahead * fan[:, :, None], xy[:, 2:]
+
+
+def test_a_fan_in_the_raw_files_coordinates_scores_as_worked_out_from_them(folds, mirror, tmp_path):
+    split = _split(folds)
+    pred, truth = _raw_fan(mirror, split)
+    scenes, frames, tracks = zip(*split_keys(split), strict=True)
+    arrays = {"scene": np.array(scenes), "frame": frames, "track": tracks, "pred": pred}
+    payload, _ = score(_write(tmp_path, arrays), "hotel", "mine", folds)
+    error = np.linalg.norm(pred - truth[:, None], axis=-1)  # (N, 20, T_PRED)
+    ade, fde = error.mean(-1).min(-1), error[..., -1].min(-1)
+    hardest = np.argsort(split["difficulty"], kind="stable")  # the later of a tie is harder
+    for row, percent in (("all", 100), ("top1", 1), ("top3", 3), ("top5", 5)):
+        tail = hardest[len(ade) - int(len(ade) * percent / 100) :]
+        worked_out = {"ade": ade[tail].mean(), "fde": fde[tail].mean()}
+        assert payload["mine"][row] == pytest.approx(worked_out, abs=1e-5), row
+
+
+def test_a_file_in_the_centred_frame_is_refused_naming_the_mean_to_add_back(
+    folds, mirror, tmp_path
+):
+    split = _split(folds)
+    centred = _raw_fan(mirror, split)[0] - split["offset_m"][:, None, None]  # as fold-split's
+    scenes, frames, tracks = zip(*split_keys(split), strict=True)
+    arrays = {"scene": np.array(scenes), "frame": frames, "track": tracks, "pred": centred}
+    path = _write(tmp_path, arrays)
+    mean = r"\(x, y\) = \(1\.394, -2\.979\)"  # biwi_hotel.txt's mean position, 3.29 m long
+    message = rf"a median 3\.29 .*centred on the file's mean position {mean} .*: add it back"
+    with pytest.raises(PredictionError, match=message) as error:
+        score(path, "hotel", "mine", folds)
+    assert str(path) in str(error.value)
 
 
 HYPOTHESIS_3 = np.arange(20)[None, :, None, None] == 3

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from dvc.repo import Repo
 
 from amend.data.raw import split_files
 
@@ -24,7 +25,9 @@ def project(tmp_path: Path, repo: Path) -> Path:
     copy = tmp_path / "project"
     for package in ("amend", "stages"):
         shutil.copytree(repo / package, copy / package, ignore=IGNORED)
-    shutil.copy2(repo / "params.yaml", copy / "params.yaml")
+    for name in ("params.yaml", "dvc.yaml"):  # a stage reads the params dvc.yaml declares
+        shutil.copy2(repo / name, copy / name)
+    Repo.init(str(copy), no_scm=True)
     return copy
 
 
@@ -52,23 +55,31 @@ def _error_lines(result: subprocess.CompletedProcess) -> list[str]:
 
 def test_an_invalid_param_is_one_message_naming_the_key(project: Path) -> None:
     params = yaml.safe_load((project / "params.yaml").read_text())
-    params["expert"] = {"alpha": 2.0}
+    params["data"]["radius_m"] = 0
     (project / "params.yaml").write_text(yaml.safe_dump(params))
     result = _fold_split(project)
     assert result.returncode != 0
     assert result.stderr.startswith("error: params.yaml: invalid parameters")
-    assert "expert.alpha" in result.stderr
+    assert "data.radius_m" in result.stderr
     assert "Traceback" not in result.stderr
     assert not (project / "data").exists()
 
 
-def test_a_fold_not_in_params_is_one_message(project: Path) -> None:
+def test_a_fold_that_is_none_is_one_message(project: Path) -> None:
     result = _fold_split(project, fold="atlantis")
     assert result.returncode != 0
     assert _error_lines(result) == [
-        "error: --fold atlantis: not in params.yaml folds "
-        + str(yaml.safe_load((project / "params.yaml").read_text())["folds"])
+        "error: --fold atlantis: not one of the folds ['eth', 'hotel', 'univ', 'zara1', 'zara2']"
     ]
+    assert "Traceback" not in result.stderr
+
+
+def test_a_stage_that_dvc_yaml_lacks_is_one_message(project: Path) -> None:
+    params = yaml.safe_load((project / "params.yaml").read_text())
+    (project / "params.yaml").write_text(yaml.safe_dump({**params, "folds": ["eth"]}))
+    result = _fold_split(project, fold="univ")
+    assert result.returncode != 0
+    assert _error_lines(result)[0].startswith("error: stage fold-split@univ: its params in")
     assert "Traceback" not in result.stderr
 
 
@@ -87,8 +98,9 @@ def test_a_malformed_raw_file_is_one_line_naming_the_file(project: Path) -> None
 
 
 def _script(project: Path, raised: str) -> subprocess.CompletedProcess:
-    """A stage that parses its arguments as every stage does, then raises ``raised``."""
-    script = project / "stage.py"
+    """A stage that parses its arguments as every stage does, then raises ``raised``
+    (named as the stage ``fetch``, which declares no params)."""
+    script = project / "fetch.py"
     script.write_text(
         "from amend.errors import InputError\n"
         "from stages.common import parse_args\n\n"

@@ -1,7 +1,8 @@
 import pytest
 import torch
 
-from amend.config import BackboneConfig, TrainConfig
+from amend.config.backbone import BackboneConfig
+from amend.config.train import TrainConfig
 from amend.models.registry import build_backbone
 from amend.train import fit, next_n, trajectory_validation
 
@@ -63,7 +64,7 @@ def _interrupt_after(epoch):
 RESUMABLE = TrainConfig(max_steps=24, batch_size=128, ewta_patience=1, stop_patience=9)  # 4 epochs
 
 
-@pytest.mark.parametrize("name", ["ewta", "trajectron_cvae"])
+@pytest.mark.parametrize("name", ["ewta", "trajectron"])
 def test_an_interrupted_training_resumes_to_the_same_result(hotel, tmp_path, name):
     whole = _fit(hotel, 0, RESUMABLE, name=name, checkpoints=tmp_path / "whole")
     assert len(whole.history) == 4 and not list((tmp_path / "whole").iterdir())

@@ -5,7 +5,8 @@ from __future__ import annotations
 import torch
 from torch import nn
 
-from amend.config import BackboneConfig
+from amend.config.backbone import BackboneConfig
+from amend.config.backbones import BackboneSettings
 from amend.data.batches import Batch
 from amend.losses import ewta_loss
 from amend.models.ewta import EWTA
@@ -84,8 +85,8 @@ class Distilled(EWTA):
     (the training loop rotates a batch's frame, so they are moved into it per batch). Its
     weights are an EWTA's: the checkpoint loads as the backbone."""
 
-    def __init__(self, cfg: BackboneConfig, weight: float):
-        super().__init__(cfg)
+    def __init__(self, cfg: BackboneConfig, settings: BackboneSettings, weight: float):
+        super().__init__(cfg, settings)
         self.weight = weight
 
     def loss(self, batch: Batch, n: int) -> torch.Tensor:

@@ -4,14 +4,17 @@ error of the experts it picks rather than by agreement with noisy ``c_best`` lab
 from __future__ import annotations
 
 import dataclasses
+from typing import TYPE_CHECKING
 
 import torch
 from torch import nn
 
-from amend.config import Params
 from amend.data.batches import Batch
 from amend.moe.router import Router, route_scores
 from amend.train import FitResult, Validate, fit
+
+if TYPE_CHECKING:
+    from amend.config.stage import StageParams
 
 
 def soft_targets(fde: torch.Tensor, temperature_m: float) -> torch.Tensor:
@@ -44,7 +47,7 @@ def train_soft_router(
     train: Batch,
     val: Batch,
     ranking: dict[str, torch.Tensor],
-    params: Params,
+    params: StageParams,
     temperature_m: float,
     **fit_options,
 ) -> tuple[Router, FitResult]:

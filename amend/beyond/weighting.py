@@ -3,13 +3,17 @@ difficulty of the training sample (a quantity of the training split, never of va
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import torch
 from torch import nn
 
-from amend.config import Params
 from amend.data.batches import Batch
 from amend.models.registry import build_backbone
 from amend.train import FitResult, fit, trajectory_validation
+
+if TYPE_CHECKING:
+    from amend.config.stage import StageParams
 
 
 def difficulty_percentile(difficulty: torch.Tensor) -> torch.Tensor:
@@ -27,12 +31,12 @@ def difficulty_weights(difficulty: torch.Tensor, beta: float) -> torch.Tensor:
 
 
 def train_weighted(
-    train: Batch, val: Batch, params: Params, beta: float, **fit_options
+    train: Batch, val: Batch, params: StageParams, beta: float, **fit_options
 ) -> tuple[nn.Module, FitResult]:
     """The backbone of ``params`` trained as ``pretrain`` trains it, with the loss weights
     of ``beta``; the model holds the best validation epoch's weights."""
     torch.manual_seed(params.seed)  # the same initial weights for every β
-    model = build_backbone(params.backbone)
+    model = build_backbone(params.backbone, params.backbones[params.backbone.name])
     result = fit(
         model,
         train,

@@ -5,7 +5,9 @@
 
 CHECKPOINT is a backbone's ``.pt`` (``models/pretrain/<fold>.pt``, a baseline's, an
 expert's). The file holds ``scene``, ``frame``, ``track`` and ``pred`` (N, 20, 12, 2) in
-world-frame metres: the format, and a template, for anyone's model.
+metres in the raw files' world frame: the model's positions, in the split's frame centred
+on each file's mean, plus that mean (the split's ``offset_m``), in float64 so that the
+scorer takes it off again exactly. The format, and a template, for anyone's model.
 """
 
 from __future__ import annotations
@@ -31,12 +33,14 @@ def main() -> None:
     parser.add_argument("--batch-size", type=int, default=4096)  # train.eval_batch_size
     args = parser.parse_args()
     path = args.folds / args.fold / "test.npz"
-    scenes, frames, tracks = zip(*split_keys(load_arrays(path)), strict=True)
+    split = load_arrays(path)
+    scenes, frames, tracks = zip(*split_keys(split), strict=True)
     pred = predict(load_backbone(args.checkpoint), load_split(path), args.batch_size)
+    world = pred.numpy() + split["offset_m"][:, None, None]  # (N, K, T_pred, 2), float64
     save_arrays(
         args.out,
         {"scene": np.array(scenes), "frame": np.array(frames), "track": np.array(tracks),
-         "pred": pred.numpy()},
+         "pred": world},
     )  # fmt: skip
     print(f"wrote {len(pred)} test samples' predictions to {args.out}")
 

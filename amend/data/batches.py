@@ -15,7 +15,11 @@ from amend.io import load_arrays
 
 @dataclass(frozen=True)
 class Batch:
-    """Encoder inputs and targets of B samples (see amend.data.folds.model_inputs)."""
+    """Encoder inputs and targets of B samples (see amend.data.folds.model_inputs).
+
+    World frame, here and in every prediction: the scene's coordinates less the file's
+    mean position (Trajectron++'s centring); the split's ``offset_m`` adds it back, into
+    the raw files' own frame (``amend.scoring``)."""
 
     x_hist: torch.Tensor  # (B, T_obs, 6) standardised agent states, agent frame
     x_nbr: torch.Tensor  # (B, T_obs, 6) summed standardised neighbour states

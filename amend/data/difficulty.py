@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from amend.data import T_PRED
+from amend.data.geometry import norm
 
 PROCESS_NOISE = 1e-5
 MEASUREMENT_NOISE = 1e-4
@@ -38,4 +39,4 @@ def kalman_difficulty(hist_xy: np.ndarray, first: np.ndarray, target_xy: np.ndar
         p = np.where(active, p_pred - gain * p_pred, p)
         pv = np.where(active, pv_pred - gain_v * pv_pred, pv)
     extrapolated = x + T_PRED * velocity
-    return np.linalg.norm(extrapolated - target_xy, axis=-1)
+    return norm(extrapolated - target_xy)

@@ -7,14 +7,15 @@ run over files, over the 8 history steps, or over chunks of samples.
 from __future__ import annotations
 
 import logging
+import math
 from pathlib import Path
 
 import numpy as np
 
-from amend.config import DataConfig
+from amend.config.data import DataConfig
 from amend.data import DT_S, T_HIST, T_PRED
 from amend.data.difficulty import kalman_difficulty
-from amend.data.geometry import heading_rotation, rotate_states
+from amend.data.geometry import heading_rotation, norm, rotate, rotate_states
 from amend.data.raw import SCENES, DataError, read_tracks
 
 log = logging.getLogger(__name__)
@@ -44,8 +45,15 @@ def _derivative(values: np.ndarray, starts: np.ndarray, ends: np.ndarray, mode: 
     return central
 
 
-def _segments(path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Rows of one file as (segment, frame, track id, xy), sorted; tracks split at gaps.
+def file_mean(xy: np.ndarray) -> np.ndarray:
+    """(2,) mean of a file's (R, 2) positions, its sums rounded once (``math.fsum``): the
+    same bits whatever summation order numpy's SIMD reductions would take."""
+    return np.array([math.fsum(column) for column in xy.T]) / len(xy)
+
+
+def _segments(path: Path) -> tuple[np.ndarray, ...]:
+    """Rows of one file as (segment, frame, track id, xy), sorted, with xy less the file's
+    mean position (2,), returned last; tracks split at gaps.
 
     A track with a frame gap is split into its contiguous pieces (never interpolated),
     with a warning naming the file and track; pieces of one point are dropped, as
@@ -55,7 +63,8 @@ def _segments(path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarra
     frames = (rows[:, 0] // 10).astype(np.int64)
     frames -= frames.min()
     track = rows[:, 1].astype(np.int64)
-    xy = rows[:, 2:4] - rows[:, 2:4].mean(axis=0)  # per-file mean, as Trajectron++
+    mean = file_mean(rows[:, 2:4])
+    xy = rows[:, 2:4] - mean  # per-file mean, as Trajectron++
     order = np.lexsort((frames, track))
     frames, track, xy, raw = frames[order], track[order], xy[order], rows[order, 0]
     same_track = np.diff(track) == 0
@@ -79,16 +88,18 @@ def _segments(path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarra
     length = np.bincount(segment)
     keep = length[segment] >= 2
     segment = np.unique(segment[keep], return_inverse=True)[1]
-    return segment, frames[keep], track[keep], xy[keep]
+    return segment, frames[keep], track[keep], xy[keep], mean
 
 
-def scene_states(path: Path, derivative: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Dense grid of states (n_seg, T_HIST - 1 + n_frames + T_PRED, 6), NaN where absent.
+def scene_states(path: Path, derivative: str) -> tuple[np.ndarray, ...]:
+    """Dense grid of states (n_seg, T_HIST - 1 + n_frames + T_PRED, 6), NaN where absent,
+    in the file's centred frame.
 
     Frame f of the file sits at grid column f + T_HIST - 1, so every sample's window
-    is in range. Also returns the raw track id and the (first, last) frame of each segment.
+    is in range. Also returns the raw track id and the (first, last) frame of each
+    segment, and the file's mean position (2,) that the grid's positions lack.
     """
-    segment, frames, track, xy = _segments(path)
+    segment, frames, track, xy, mean = _segments(path)
     starts = np.r_[True, segment[1:] != segment[:-1]]
     ends = np.r_[segment[1:] != segment[:-1], True]
     velocity = _derivative(xy, starts, ends, derivative)
@@ -97,7 +108,7 @@ def scene_states(path: Path, derivative: str) -> tuple[np.ndarray, np.ndarray, n
     grid = np.full((n_seg, T_HIST - 1 + frames.max() + 1 + T_PRED, 6), np.nan)
     grid[segment, frames + T_HIST - 1] = np.concatenate([xy, velocity, accel], axis=1)
     span = np.stack([frames[starts], frames[ends]], axis=1)  # (n_seg, 2)
-    return grid, track[starts], span
+    return grid, track[starts], span, mean
 
 
 def _sample_windows(span: np.ndarray, min_history: int) -> tuple[np.ndarray, np.ndarray]:
@@ -115,7 +126,7 @@ def _neighbours(grid: np.ndarray, seg: np.ndarray, col: np.ndarray, radius_m: fl
     for lo in range(0, len(seg), _CHUNK):
         cols, own = col[lo : lo + _CHUNK], seg[lo : lo + _CHUNK]
         others = grid[:, cols, :2]  # (n_seg, s, 2), NaN where absent
-        distance = np.linalg.norm(others - grid[own, cols, None, :2].transpose(1, 0, 2), axis=-1)
+        distance = norm(others - grid[own, cols, None, :2].transpose(1, 0, 2))
         close = distance <= radius_m  # NaN compares False: absent agents are never close
         close[own, np.arange(len(own))] = False
         sample, neighbour = np.nonzero(close.T)
@@ -125,7 +136,12 @@ def _neighbours(grid: np.ndarray, seg: np.ndarray, col: np.ndarray, radius_m: fl
 
 
 def _file_samples(path: Path, scene_id: int, cfg: DataConfig, min_history: int) -> dict:
-    grid, track, span = scene_states(path, cfg.derivative)
+    """Raw windows of one file's samples, in its centred frame (``_segments``).
+
+    offset_m: (S, 2) the file's mean position, float64: centred + offset_m is the raw
+    file's world frame (``amend.scoring``).
+    """
+    grid, track, span, mean = scene_states(path, cfg.derivative)
     seg, t = _sample_windows(span, min_history)
     col = t + T_HIST - 1  # grid column of frame t
     window = col[:, None] + np.arange(1 - T_HIST, 1)  # (S, T_HIST)
@@ -142,6 +158,7 @@ def _file_samples(path: Path, scene_id: int, cfg: DataConfig, min_history: int) 
         "scene": np.full(len(seg), scene_id),
         "frame": t,
         "track": track[seg],
+        "offset_m": np.tile(mean, (len(seg), 1)),
     }
 
 
@@ -167,7 +184,7 @@ def model_inputs(samples: dict, cfg: DataConfig) -> dict[str, np.ndarray]:
     relative *= samples["nbr_mask"][..., None]
     nbr_sum = np.zeros_like(agent)
     np.add.at(nbr_sum, nbr, relative)
-    speed = np.linalg.norm(current[:, 2:4], axis=-1)
+    speed = norm(current[:, 2:4])
     fixed = (speed >= cfg.heading_min_speed_mps) & cfg.rotate_heading
     rot = heading_rotation(current[:, 2:4], fixed)
     return {
@@ -177,7 +194,7 @@ def model_inputs(samples: dict, cfg: DataConfig) -> dict[str, np.ndarray]:
         "heading_fixed": fixed,
         "rot": rot.astype(np.float32),
         "origin": origin.astype(np.float32),
-        "y": np.einsum("sij,stj->sti", rot, samples["fut_m"] - origin[:, None]).astype(np.float32),
+        "y": rotate(rot, samples["fut_m"] - origin[:, None]).astype(np.float32),
     }
 
 

@@ -2,7 +2,7 @@
 
 First the grid's shared stages (``shared_phases``), then every experiment, each in its
 own clone against the project's DVC cache (``amend.grid.task``), every stage logging to
-one MLflow tracking server. A finished experiment is exported (``amend.cli.record``) as
+one MLflow tracking server. A finished experiment is exported (``amend.export``) as
 soon as it ends, in this process alone, so a record is written once and whole; Ctrl-C
 cancels the rest and stops the cluster.
 """
@@ -22,12 +22,13 @@ from pathlib import Path
 import yaml
 from tqdm import tqdm
 
-from amend.cli.record import EXPERIMENTS, add_to_index, export
-from amend.config import parse_params
+from amend.config.params import parse_params
 from amend.errors import InputError
+from amend.export import EXPERIMENTS, export
 from amend.grid.services import RESOURCE, dask_cluster, mlflow_server
 from amend.grid.spec import Grid, GridError, Task, expand, groups, shared_phases
 from amend.grid.task import SHARED_REFS, Workspace, run_task
+from amend.records import add_to_index
 
 POLL_S = 1.0
 
@@ -124,7 +125,7 @@ def run_grid(
     long as the grid."""
     from distributed import Client
 
-    from amend.config import load_params
+    from amend.config.params import load_params
     from amend.tracking import experiment_id
 
     tasks = [t for t in expand(grid, source) if not only or any(fnmatch(t.name, p) for p in only)]

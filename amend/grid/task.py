@@ -4,7 +4,7 @@ The clone (``git clone --shared``: the project's objects, no copy) sits in the g
 work folder on the project's file system, at the baseline commit, with the project's
 DVC cache as its cache. So every stage the cache or its run-cache holds is restored, not
 run, and a finished experiment's outputs land in the project's cache. Its git ref
-(``refs/exps/...``) is pushed to the project, where ``amend.cli.record`` exports it.
+(``refs/exps/...``) is pushed to the project, where ``amend.export`` exports it.
 A retry (after a failure or a killed worker) starts again in a fresh clone.
 """
 

@@ -5,7 +5,8 @@ from __future__ import annotations
 import torch
 from torch import nn
 
-from amend.config import BackboneConfig
+from amend.config.backbone import BackboneConfig
+from amend.config.backbones import BackboneSettings
 from amend.data import DT_S, T_PRED
 from amend.data.batches import Batch, to_world
 from amend.losses import ewta_loss
@@ -42,11 +43,16 @@ class EWTADecoder(nn.Module):
         return v.transpose(1, 2)  # (B, K, T_pred, 2)
 
 
+class Settings(BackboneSettings):
+    """backbones.ewta: the shared sizes (section backbone) are all it has."""
+
+
 class EWTA(nn.Module):
     """The backbone interface: encode, feature, predict (world frame), per-sample loss."""
 
-    def __init__(self, cfg: BackboneConfig):
+    def __init__(self, cfg: BackboneConfig, settings: BackboneSettings):
         super().__init__()
+        self.config, self.settings = cfg, settings
         self.encoder = Encoder(cfg.dropout)
         self.decoder = EWTADecoder(Encoder.latent_dim, cfg.n_hypotheses)
         self.n_start = cfg.n_hypotheses  # EWTA's n starts at K (amend.train.fit)
@@ -75,3 +81,6 @@ class EWTA(nn.Module):
 
     def loss(self, batch: Batch, n: int) -> torch.Tensor:
         return ewta_loss(self.trajectories(batch), batch.y, n)  # (B,)
+
+
+MODEL = EWTA  # what amend.models.registry builds for backbone.name ewta

@@ -2,17 +2,19 @@
 
 The offline pattern classes come from ``TrajectoryAutoencoder`` codes clustered at several
 granularities; ``FEND`` is the EWTA backbone with a hyper LSTM decoder and, from epoch
-``CONTRASTIVE_FROM``, prototypical and instance contrastive terms on those classes.
+``contrastive_from`` (backbones.fend), prototypical and instance contrastive terms on those classes.
 """
 
 from __future__ import annotations
 
 import torch
+from pydantic import Field
 from torch import nn
 from torch.nn import functional as F
 from torch.nn.utils.rnn import pack_padded_sequence
 
-from amend.config import BackboneConfig
+from amend.config.backbone import BackboneConfig
+from amend.config.backbones import BackboneSettings
 from amend.data import T_HIST, T_PRED
 from amend.data.batches import Batch, batches
 from amend.losses import (
@@ -27,8 +29,13 @@ from amend.models.ewta import EWTA
 
 CODE_DIM = 232  # per encoder; the code is [past, future] (464)
 POSITION_SCALE = 3.0  # the position part of amend.data.folds.STATE_SCALE
-CONTRASTIVE_FROM = 16  # first epoch (from 1) with the contrastive terms
-MOMENTUM = 0.9  # of the momentum copy, updated once per epoch
+
+
+class Settings(BackboneSettings):
+    """backbones.fend."""
+
+    contrastive_from: int = Field(16, ge=1)  # first epoch (from 1) with the contrastive terms
+    momentum: float = Field(0.9, ge=0, le=1)  # of the momentum copy, updated once per epoch
 
 
 def _mlp(d_in: int, d_out: int) -> nn.Sequential:
@@ -136,12 +143,12 @@ class HyperLSTMDecoder(nn.Module):
         return v.transpose(1, 2)  # (B, K, T_pred, 2)
 
 
-def contrastive_weight(epoch: int) -> float:
-    """w of EWTA + w (prototypical + instance): 0 before CONTRASTIVE_FROM, 1 for its first
+def contrastive_weight(epoch: int, start: int) -> float:
+    """w of EWTA + w (prototypical + instance): 0 before epoch ``start``, 1 for its first
     four epochs, then 0.2."""
-    if epoch < CONTRASTIVE_FROM:
+    if epoch < start:
         return 0.0
-    return 1.0 if epoch < CONTRASTIVE_FROM + 4 else 0.2
+    return 1.0 if epoch < start + 4 else 0.2
 
 
 def n_schedule(epoch: int, n_hypotheses: int) -> int:
@@ -154,8 +161,8 @@ class FEND(EWTA):
     L2-normalised). Training batches carry the pattern classes in ``label`` (B, G), one
     column per granularity; ``start_epoch`` sets the epoch's weight and prototypes."""
 
-    def __init__(self, cfg: BackboneConfig):
-        super().__init__(cfg)
+    def __init__(self, cfg: BackboneConfig, settings: Settings):
+        super().__init__(cfg, settings)
         self.decoder = HyperLSTMDecoder(self.encoder.latent_dim, cfg.n_hypotheses)
         self.projection = nn.Linear(FEATURE_DIM, FEATURE_DIM)
         self.term_weight = 0.0
@@ -167,19 +174,20 @@ class FEND(EWTA):
         return F.normalize(self.projection(self.feature(batch)), dim=-1)
 
     def start_epoch(self, epoch: int, train: Batch, batch_size: int) -> None:
-        """From CONTRASTIVE_FROM: move the momentum copy towards the weights (m = 0.9; it
+        """From epoch ``contrastive_from``: move the momentum copy towards the weights (it
         starts as a copy) and compute the prototypes and φ of every granularity from its
         features of the whole training split."""
-        self.term_weight = contrastive_weight(epoch)
+        self.term_weight = contrastive_weight(epoch, self.settings.contrastive_from)
         if self.term_weight == 0:
             return
         weights = {k: v.detach().clone() for k, v in self.state_dict().items()}
         if self.momentum is None:
             self.momentum = weights
         else:
+            m = self.settings.momentum
             for key, value in self.momentum.items():
                 if value.is_floating_point():
-                    value.mul_(MOMENTUM).add_(weights[key], alpha=1 - MOMENTUM)
+                    value.mul_(m).add_(weights[key], alpha=1 - m)
         self.load_state_dict(self.momentum)
         self.eval()
         train = train.to(next(self.parameters()).device)  # the loop's device
@@ -207,3 +215,6 @@ class FEND(EWTA):
             for labels, (prototypes, phi) in zip(batch.label.T, self.prototypes, strict=True)
         ]
         return loss + self.term_weight * torch.stack(terms).mean(0)
+
+
+MODEL = FEND

@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import torch
 import torch.nn.functional as F
+from pydantic import Field
 from torch import nn
 from torch.distributions import OneHotCategorical
 
-from amend.config import BackboneConfig
+from amend.config.backbone import BackboneConfig
+from amend.config.backbones import BackboneSettings
 from amend.data import DT_S, T_PRED
 from amend.data.batches import Batch, to_world
 from amend.losses import (
@@ -22,12 +24,16 @@ from amend.losses import (
 )
 from amend.models.encoder import STATE_DIM, Encoder
 
-N_VALUES = 25  # one discrete latent variable with 25 values
-FUTURE_DIM = 32  # bidirectional LSTM over the future, per direction
-HIDDEN_DIM = 128  # decoder GRU
-LOG_LIKELIHOOD_MAX = 6.0  # per step
-KL_MIN = 0.07  # free bits
-MLP_DROPOUT = 0.1  # keep 0.9
+
+class Settings(BackboneSettings):
+    """backbones.trajectron: Trajectron++'s own sizes and bounds."""
+
+    n_values: int = Field(25, ge=1)  # one discrete latent variable with this many values
+    future_dim: int = Field(32, ge=1)  # bidirectional LSTM over the future, per direction
+    hidden_dim: int = Field(128, ge=1)  # decoder GRU
+    log_likelihood_max: float = 6.0  # per step
+    kl_min: float = Field(0.07, ge=0)  # free bits
+    mlp_dropout: float = Field(0.1, ge=0, lt=1)  # keep 0.9
 
 
 def _schedule(step: int) -> dict[str, float]:
@@ -47,30 +53,39 @@ def _centred(logits: torch.Tensor, clip: float | None) -> torch.Tensor:
     return logits if clip is None else logits.clamp(-clip, clip)
 
 
-class TrajectronCVAE(nn.Module):
+class Trajectron(nn.Module):
     """x (the shared encoder's 64 numbers) → p(z | x); with the future, q(z | x, y); a GRU
     decoder on [x, z] emits a bivariate Gaussian over the velocity at each step, fed its own
     sample back, integrated to positions. ``step`` counts optimiser steps for the annealers.
     """
 
-    def __init__(self, cfg: BackboneConfig):
+    def __init__(self, cfg: BackboneConfig, settings: Settings):
         super().__init__()
+        self.config, self.settings = cfg, settings
+        n_values, future_dim, hidden_dim = (
+            settings.n_values,
+            settings.future_dim,
+            settings.hidden_dim,
+        )
         self.encoder = Encoder(cfg.dropout)
         self.n_samples = cfg.n_hypotheses  # trajectories per prediction
         self.n_start = 1  # no hypotheses: only the stopping rule of amend.train.fit applies
         x_dim = Encoder.latent_dim
-        self.future_h0 = nn.Linear(STATE_DIM, FUTURE_DIM)
-        self.future_c0 = nn.Linear(STATE_DIM, FUTURE_DIM)
-        self.future = nn.LSTM(2, FUTURE_DIM, batch_first=True, bidirectional=True)
+        self.future_h0 = nn.Linear(STATE_DIM, future_dim)
+        self.future_c0 = nn.Linear(STATE_DIM, future_dim)
+        self.future = nn.LSTM(2, future_dim, batch_first=True, bidirectional=True)
         self.future_dropout = nn.Dropout(cfg.dropout)
         self.prior = nn.Sequential(
-            nn.Linear(x_dim, 32), nn.ReLU(), nn.Dropout(MLP_DROPOUT), nn.Linear(32, N_VALUES)
+            nn.Linear(x_dim, 32),
+            nn.ReLU(),
+            nn.Dropout(settings.mlp_dropout),
+            nn.Linear(32, n_values),
         )
-        self.posterior = nn.Linear(x_dim + 4 * FUTURE_DIM, N_VALUES)
+        self.posterior = nn.Linear(x_dim + 4 * future_dim, n_values)
         self.action0 = nn.Linear(STATE_DIM, 2)
-        self.init_hidden = nn.Linear(x_dim + N_VALUES, HIDDEN_DIM)
-        self.cell = nn.GRUCell(x_dim + N_VALUES + 2, HIDDEN_DIM)
-        self.gaussian = nn.Linear(HIDDEN_DIM, 5)  # velocity mean (2), log σ (2), ρ (1)
+        self.init_hidden = nn.Linear(x_dim + n_values, hidden_dim)
+        self.cell = nn.GRUCell(x_dim + n_values + 2, hidden_dim)
+        self.gaussian = nn.Linear(hidden_dim, 5)  # velocity mean (2), log σ (2), ρ (1)
         self.register_buffer("step", torch.zeros((), dtype=torch.long))
 
     def encode(self, batch: Batch) -> torch.Tensor:
@@ -79,7 +94,9 @@ class TrajectronCVAE(nn.Module):
     def encode_future(self, batch: Batch) -> torch.Tensor:
         """[h, c] of both directions over the future positions (B, 128), for q(z | x, y)."""
         current = batch.x_hist[:, -1]
-        zeros = current.new_zeros(len(current), FUTURE_DIM)  # the backward direction's start
+        zeros = current.new_zeros(
+            len(current), self.settings.future_dim
+        )  # the backward direction's start
         h0 = torch.stack([self.future_h0(current), zeros])
         c0 = torch.stack([self.future_c0(current), zeros])
         _, (h, c) = self.future(batch.y, (h0, c0))
@@ -140,30 +157,33 @@ class TrajectronCVAE(nn.Module):
         information are batch terms, added to every sample so the mean is the loss.
         Counts an optimiser step for the annealers when training. n (EWTA's) is unused.
         """
-        schedule = _schedule(int(self.step))
+        schedule, n_values = _schedule(int(self.step)), self.settings.n_values
         if self.training:
             self.step += 1
         x = self.encode(batch)
         p_logits = _centred(self.prior(x), schedule["logit_clip"])
         q_logits = self.posterior(torch.cat([x, self.encode_future(batch)], dim=-1))
         q_logits = _centred(q_logits, schedule["logit_clip"])
-        every_z = torch.eye(N_VALUES, device=x.device).repeat(len(x), 1)  # (B × 25, 25)
+        every_z = torch.eye(n_values, device=x.device).repeat(len(x), 1)  # (B × 25, 25)
         mean, log_sigma, corr = self.decode(
-            x.repeat_interleave(N_VALUES, 0),
+            x.repeat_interleave(n_values, 0),
             every_z,
-            batch.x_hist[:, -1].repeat_interleave(N_VALUES, 0),
+            batch.x_hist[:, -1].repeat_interleave(n_values, 0),
         )
         position_mean, position_cov = integrate_positions(
             mean, velocity_covariance(log_sigma, corr), DT_S
         )
         per_z = gaussian2d_log_prob(
-            position_mean, position_cov, batch.y.repeat_interleave(N_VALUES, 0)
-        ).unflatten(0, (-1, N_VALUES))  # (B, 25, T_pred)
+            position_mean, position_cov, batch.y.repeat_interleave(n_values, 0)
+        ).unflatten(0, (-1, n_values))  # (B, 25, T_pred)
         log_likelihood = mixture_log_prob(per_z, q_logits.log_softmax(-1))  # (B, T_pred)
-        log_likelihood = log_likelihood.clamp(max=LOG_LIKELIHOOD_MAX).sum(-1)  # (B,)
-        kl = free_bits_kl(categorical_kl(q_logits, p_logits), KL_MIN)
+        log_likelihood = log_likelihood.clamp(max=self.settings.log_likelihood_max).sum(-1)  # (B,)
+        kl = free_bits_kl(categorical_kl(q_logits, p_logits), self.settings.kl_min)
         batch_terms = schedule["kl_weight"] * kl - mutual_information(p_logits)
         return -log_likelihood + batch_terms
+
+
+MODEL = Trajectron
 
 
 def _gru_gates(cell: nn.GRUCell, constant_input: torch.Tensor) -> tuple:

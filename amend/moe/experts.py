@@ -6,14 +6,17 @@ import multiprocessing
 from concurrent.futures import ProcessPoolExecutor
 from functools import partial
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import torch
 from torch import nn
 
-from amend.config import BackboneConfig, Params
 from amend.data.batches import Batch
 from amend.models.registry import build_backbone, load_backbone
 from amend.train import FitResult, fit, trajectory_validation
+
+if TYPE_CHECKING:
+    from amend.config.stage import StageParams
 
 
 def expert_weights(labels: torch.Tensor, expert: int, alpha: float) -> torch.Tensor:
@@ -24,10 +27,11 @@ def expert_weights(labels: torch.Tensor, expert: int, alpha: float) -> torch.Ten
     return torch.where(labels == expert, 1.0 + alpha, 1.0 - alpha).float()
 
 
-def new_expert(cfg: BackboneConfig, init: str, pretrained: dict[str, torch.Tensor]) -> nn.Module:
-    """A backbone to train as an expert: from scratch (paper) or the pretrained weights."""
-    model = build_backbone(cfg)
-    if init == "pretrained":
+def new_expert(params: StageParams, pretrained: dict[str, torch.Tensor]) -> nn.Module:
+    """The backbone of ``params`` to train as an expert: from scratch (paper, expert.init
+    scratch) or from the pretrained weights."""
+    model = build_backbone(params.backbone, params.backbones[params.backbone.name])
+    if params.expert.init == "pretrained":
         model.load_state_dict(pretrained)
     return model
 
@@ -38,7 +42,7 @@ def train_expert(
     val: Batch,
     labels: dict[str, torch.Tensor],
     pretrained: dict[str, torch.Tensor],
-    params: Params,
+    params: StageParams,
     checkpoints: Path | None = None,
 ) -> FitResult:
     """Train expert c with eq. 1 weights, selected on eq. 1-weighted validation, on one thread.
@@ -50,7 +54,7 @@ def train_expert(
     torch.set_num_threads(1)
     weights = {s: expert_weights(labels[s], expert, params.expert.alpha) for s in labels}
     torch.manual_seed(params.seed)  # every expert starts as the backbone did
-    model = new_expert(params.backbone, params.expert.init, pretrained)
+    model = new_expert(params, pretrained)
     return fit(
         model,
         train,
@@ -69,7 +73,7 @@ def train_experts(
     val: Batch,
     labels: dict[str, torch.Tensor],
     pretrained: dict[str, torch.Tensor],
-    params: Params,
+    params: StageParams,
     processes: int,
     checkpoints: Path | None = None,
 ) -> list[FitResult]:

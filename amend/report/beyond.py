@@ -11,7 +11,7 @@ import torch
 
 from amend.beyond.diagnostics import label_agreement
 from amend.metrics import bootstrap_tails, percentile_interval, tail_table
-from amend.report.common import METHOD_NAMES, number, render
+from amend.report.common import Names, number, render
 from amend.report.intervals import BOOTSTRAP_RESAMPLES
 from amend.report.run import merge_errors
 
@@ -37,7 +37,9 @@ def _interval(delta: float, replicates: torch.Tensor) -> str:
     return f"{number(delta, True)} [{number(low, True)}, {number(high, True)}]"
 
 
-def table4(groups: dict[str, list[dict]], costs: dict[str, float], seed: int) -> pd.DataFrame:
+def table4(
+    groups: dict[str, list[dict]], costs: dict[str, float], seed: int, names: Names
+) -> pd.DataFrame:
     """Per fold, each method's test minFDE (m): mean ± std (ddof 1) over the seed records
     that hold it; the difference to EWTA over the same seeds, with its paired 95 %
     bootstrap interval (every seed's and method's errors resampled alike, each replicate
@@ -74,7 +76,7 @@ def table4(groups: dict[str, list[dict]], costs: dict[str, float], seed: int) ->
             all_ok = percentile_interval(delta["all"])[0] <= 0
             goal = max(ratios) <= GOAL_RATIO and all_ok and cost_ok
             records.append({
-                "fold": fold, "method": METHOD_NAMES.get(m, m),
+                "fold": fold, "method": names.get(m, m),
                 "seeds": ", ".join(str(group[i]["summary"]["setup"]["seed"]) for i in mine),
                 **{f"{row} minFDE": _spread(values[m][row], 2) for row in TABLE4_ROWS},
                 **({} if m == "ewta" else {

@@ -1,19 +1,17 @@
-"""What every page shares: method names, the paper's figures, merging a fold's metrics
+"""What every page shares: row names, the paper's figures, merging a fold's metrics
 files, the run summary, and rendering numbers into cells and tables (DESIGN §3, §6)."""
 
 from __future__ import annotations
 
+from collections.abc import Iterator, Mapping
+
 import pandas as pd
 
-from amend.config import FOLDS
+from amend.config.core import FOLDS
 from amend.metrics import TOP_PERCENTS, aggregate_folds
 
 ROWS = tuple(f"top{p}" for p in TOP_PERCENTS) + ("all", "var97")
-METHOD_NAMES = {
-    "trajectron": "Traj++ (CVAE)",
-    "ewta": "Traj++ EWTA",
-    "contrastive": "Contrastive (CFTP)",
-    "fend": "FEND (re-implemented)",
+OTHER_NAMES = {  # the rows that are no backbone (a backbone's is its label in params.yaml)
     "amend": "AMEND",
     "amend_router": "AMEND, router",
     "amend_cluster": "AMEND, cluster-based routing (eq. 3)",
@@ -24,7 +22,32 @@ METHOD_NAMES = {
     "distilled": "EWTA distilled from the ensemble (IV c)",
     "soft_router": "AMEND, soft-target router (IV d)",
 }
-TABLE1_METHODS = ("trajectron", "ewta", "contrastive", "fend", "amend")  # variants: Table II
+
+
+class Names(Mapping[str, str]):
+    """Every row's name: the backbones' labels (params.yaml ``backbones``, in Table I's
+    order), then the rows that are no backbone. ``table1``: the backbones, then AMEND
+    (its variants are Table II's)."""
+
+    def __init__(self, labels: Mapping[str, str]):
+        self._names = {**labels, **OTHER_NAMES}
+        self.table1 = (*labels, "amend")
+
+    @classmethod
+    def of(cls, backbones: Mapping) -> Names:
+        """From the ``backbones`` section's entries ({name: entry with ``label``})."""
+        return cls({name: entry.label for name, entry in backbones.items()})
+
+    def __getitem__(self, method: str) -> str:
+        return self._names[method]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._names)
+
+    def __len__(self) -> int:
+        return len(self._names)
+
+
 ROUTING = "routing_accuracy"  # the Table III block of a fold's metrics: {selection: {ade, fde}}
 SELECTIONS = ("router", "cluster", "random", "oracle")
 # DESIGN §6: the paper's Table I, 5-fold average as published, (minADE20, minFDE20), under

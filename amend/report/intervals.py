@@ -6,7 +6,7 @@ import pandas as pd
 import torch
 
 from amend.metrics import bootstrap_tails, percentile_interval, tail_table
-from amend.report.common import METHOD_NAMES, TABLE1_METHODS, number, protocol_label, render
+from amend.report.common import Names, number, protocol_label, render
 from amend.report.run import Run, origin
 
 BOOTSTRAP_RESAMPLES = 1000
@@ -49,20 +49,20 @@ def _interval_cell(estimate: float, replicates: torch.Tensor, signed: bool = Fal
     return f"{number(estimate, signed)} [{number(low, signed)}, {number(high, signed)}]"
 
 
-def interval_table(scopes: dict[str, tuple[dict, dict]], metric: str) -> pd.DataFrame:
+def interval_table(scopes: dict[str, tuple[dict, dict]], metric: str, names: Names) -> pd.DataFrame:
     """95 % bootstrap intervals of the Table I methods' All and Top k % ``metric`` in each
     scope of ``interval_scopes``, with each method's paired difference to EWTA.
     Cells: the estimate, then the interval."""
     records = []
     for scope, (estimate, replicates) in scopes.items():
-        ranked = [m for m in TABLE1_METHODS if m in replicates]
-        ranked += sorted(m for m in replicates if m not in METHOD_NAMES)  # scored files
+        ranked = [m for m in names.table1 if m in replicates]
+        ranked += sorted(m for m in replicates if m not in names)  # scored files
         for method in ranked:
             cells = {
                 row: _interval_cell(estimate[method][row][metric], replicates[method][row][metric])
                 for row in INTERVAL_ROWS
             }
-            records.append({"scope": scope, "method": METHOD_NAMES.get(method, method), **cells})
+            records.append({"scope": scope, "method": names.get(method, method), **cells})
         if REFERENCE not in replicates:
             continue
         for method in (m for m in ranked if m != REFERENCE):
@@ -74,12 +74,12 @@ def interval_table(scopes: dict[str, tuple[dict, dict]], metric: str) -> pd.Data
                 )
                 for row in INTERVAL_ROWS
             }
-            label = f"{METHOD_NAMES.get(method, method)} − {METHOD_NAMES[REFERENCE]}"
+            label = f"{names.get(method, method)} − {names[REFERENCE]}"
             records.append({"scope": scope, "method": label, **cells})
     return pd.DataFrame.from_records(records)
 
 
-def intervals_page(run: Run, seed: int) -> str:
+def intervals_page(run: Run, seed: int, names: Names) -> str:
     """reports/intervals.md (and its legacy twin): the minFDE and minADE interval tables.
     The mean of folds only when every fold of the run has per-sample errors: a mean over
     some folds is not the run's mean."""
@@ -102,7 +102,7 @@ def intervals_page(run: Run, seed: int) -> str:
         "protocol).\n"
     )
     for metric in ("fde", "ade"):
-        table = interval_table(scopes, metric)
+        table = interval_table(scopes, metric, names)
         body = render(table) if len(table) else "No fold has per-sample errors.\n"
         header += f"\n## min{metric.upper()}20 (m)\n\n{body}\n"
     return header

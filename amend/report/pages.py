@@ -14,6 +14,7 @@ from amend.figures import expert_radar, placeholder, sweep_figure
 from amend.io import read_csv
 from amend.records import Index
 from amend.report import beyond, studies, tables, timings
+from amend.report.common import Names
 from amend.report.intervals import intervals_page
 from amend.report.run import Run, merge_errors
 
@@ -23,7 +24,8 @@ class Inputs:
     """What the pages read: this workspace's run and the legacy protocol's, the indexed
     experiment records ({name: ``records.load_record``}) and their index, this run's
     learning curves ({(stage, fold): curves}), the bootstrap seed and the inference
-    samples/s of ``benchmarks/inference_cost.py`` ({method: samples/s})."""
+    samples/s of ``benchmarks/inference_cost.py`` ({method: samples/s}) and the rows'
+    names."""
 
     this: Run
     legacy: Run
@@ -32,6 +34,7 @@ class Inputs:
     curves: dict[tuple[str, str], list[pd.DataFrame]]
     seed: int
     costs: dict[str, float]
+    names: Names
 
     def summaries(self, names: list[str]) -> dict[str, dict]:
         return {name: self.records[name]["summary"] for name in names}
@@ -89,25 +92,28 @@ def _beyond_groups(inputs: Inputs) -> dict[str, list[dict]]:
 COSTS_SOURCE = "`benchmarks/inference_cost.py --out metrics/inference_cost.json`"
 
 PAGES: dict[str, Callable[[Inputs], str]] = {
-    "table1.md": lambda i: tables.table1_page(i.this),
-    "table1_legacy.md": _legacy("Table I", lambda i, run: tables.table1_page(run)),
-    "protocols.md": lambda i: tables.protocols_page(i.this, i.legacy),
-    "table2.md": lambda i: tables.table2_page(_table2_runs(i)),
-    "table2_legacy.md": _legacy("Table II", lambda i, run: tables.table2_page(run), amend=True),
+    "table1.md": lambda i: tables.table1_page(i.this, i.names),
+    "table1_legacy.md": _legacy("Table I", lambda i, run: tables.table1_page(run, i.names)),
+    "protocols.md": lambda i: tables.protocols_page(i.this, i.legacy, i.names),
+    "table2.md": lambda i: tables.table2_page(_table2_runs(i), i.names),
+    "table2_legacy.md": _legacy(
+        "Table II", lambda i, run: tables.table2_page(run, i.names), amend=True
+    ),
     "table3.md": lambda i: tables.table3_page(i.this),
     "table3_legacy.md": _legacy("Table III", lambda i, run: tables.table3_page(run), amend=True),
-    "intervals.md": lambda i: intervals_page(i.this, i.seed),
+    "intervals.md": lambda i: intervals_page(i.this, i.seed, i.names),
     "intervals_legacy.md": _legacy(
-        "Bootstrap 95 % intervals", lambda i, run: intervals_page(run, i.seed)
+        "Bootstrap 95 % intervals", lambda i, run: intervals_page(run, i.seed, i.names)
     ),
     "sweeps.md": lambda i: studies.sweeps_page(_sweeps(i)),
-    "seeds.md": lambda i: studies.seeds_page(studies.seed_table(_seed_groups(i))),
+    "seeds.md": lambda i: studies.seeds_page(studies.seed_table(_seed_groups(i), i.names)),
     "seed_oracle.md": lambda i: studies.seed_oracle_page(
         studies.seed_oracle_table(_seed_errors(i))
     ),
     "timings.md": lambda i: timings.timings_page(timings.training_minutes(i.curves)),
+    "provenance.md": lambda i: studies.provenance_page(studies.provenance_table(i.records)),
     "table4.md": lambda i: beyond.table4_page(
-        beyond.table4(_beyond_groups(i), i.costs, i.seed), COSTS_SOURCE
+        beyond.table4(_beyond_groups(i), i.costs, i.seed, i.names), COSTS_SOURCE
     ),
     "router_diagnostics.md": lambda i: beyond.diagnostics_page(
         beyond.diagnostics_tables(_beyond_groups(i))

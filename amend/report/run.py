@@ -8,7 +8,7 @@ from pathlib import Path
 
 import torch
 
-from amend.config import FOLDS
+from amend.config.core import FOLDS
 from amend.io import Errors
 from amend.records import RecordError
 from amend.report.common import merge_fold, summarise

@@ -7,14 +7,13 @@ import pandas as pd
 
 from amend.metrics import TOP_PERCENTS
 from amend.report.common import (
-    METHOD_NAMES,
     PAPER_TABLE1,
     PAPER_TABLE2,
     PAPER_TABLE3,
     ROUTING,
     ROWS,
     SELECTIONS,
-    TABLE1_METHODS,
+    Names,
     pair,
     protocol_label,
     render,
@@ -35,19 +34,18 @@ def _rows(long: pd.DataFrame, methods: tuple[str, ...], names: dict[str, str]) -
     return records
 
 
-def table1(run: Run) -> pd.DataFrame:
+def table1(run: Run, names: Names) -> pd.DataFrame:
     """Per fold, plain and weighted 5-fold mean, and the paper's rows, as 'ADE/FDE' cells:
     Table I's methods, then any scored file (``amend.cli.score --out``) under its name."""
     long = long_table(run.per_fold, run.summary)
-    scored = sorted(set(long["method"]) - set(METHOD_NAMES) - {ROUTING})
-    names = METHOD_NAMES | {name: name for name in scored}
-    records = _rows(long, (*TABLE1_METHODS, *scored), names)
+    scored = sorted(set(long["method"]) - set(names) - {ROUTING})
+    records = _rows(long, (*names.table1, *scored), {**names, **{s: s for s in scored}})
     paper_names = {method: name for method, (name, _) in PAPER_TABLE1.items()}
     records += _rows(paper_table(), tuple(PAPER_TABLE1), paper_names)
     return pd.DataFrame.from_records(records).fillna("–")
 
 
-def table1_page(run: Run) -> str:
+def table1_page(run: Run, names: Names) -> str:
     """reports/table1.md (and its legacy twin): Table I with where it comes from."""
     n_test = run.summary["n_test"]
     largest, smallest = max(n_test, key=n_test.get), min(n_test, key=n_test.get)
@@ -61,7 +59,7 @@ def table1_page(run: Run) -> str:
         f"{int(n_test[smallest] * TOP_PERCENTS[0] / 100)} samples, so single-fold tail "
         "figures are noisy. `5-fold mean` is comparable with the paper's figures; "
         f"`5-fold weighted` weights folds by their test samples ({largest} holds {share:.0%}).\n\n"
-    ) + render(table1(run))
+    ) + render(table1(run, names))
 
 
 def _mean_cells(summary: dict, method: str) -> dict[str, str]:
@@ -69,7 +67,7 @@ def _mean_cells(summary: dict, method: str) -> dict[str, str]:
     return cells(long[(long["scope"] == SCOPES["mean"]) & (long["method"] == method)], ROWS)
 
 
-def table2(runs: dict[str, dict]) -> pd.DataFrame:
+def table2(runs: dict[str, dict], names: Names) -> pd.DataFrame:
     """AMEND variants, plain mean over each run's folds: a row per run, and the routing
     rows of the first run with the setup of the first run.
 
@@ -90,7 +88,7 @@ def table2(runs: dict[str, dict]) -> pd.DataFrame:
         if "amend" in summary["mean"] and setup.items() <= columns.items():
             for method in (f"amend_{selection}" for selection in SELECTIONS):
                 if method in summary["mean"]:
-                    row = {"source": source, "rows": METHOD_NAMES[method], **columns}
+                    row = {"source": source, "rows": names[method], **columns}
                     records.append({**row, **_mean_cells(summary, method)})
             break
     paper = pd.DataFrame.from_records(
@@ -102,7 +100,7 @@ def table2(runs: dict[str, dict]) -> pd.DataFrame:
     return pd.DataFrame.from_records(records).fillna("–")
 
 
-def table2_page(run: Run) -> str:
+def table2_page(run: Run, names: Names) -> str:
     """reports/table2.md (and its legacy twin)."""
     title, source = origin(
         run,
@@ -122,7 +120,7 @@ def table2_page(run: Run) -> str:
         f"# {title}\n\n{about} The routing rows share the experts of the AMEND row of "
         "their `source`; only the selection differs (oracle = best expert per sample, an "
         "upper bound).\n\n"
-    ) + render(table2(run.table2))
+    ) + render(table2(run.table2, names))
 
 
 def table3(run: Run) -> pd.DataFrame:
@@ -151,27 +149,27 @@ def table3_page(run: Run) -> str:
     ) + render(table3(run))
 
 
-def protocols_table(this: Run, legacy: Run) -> pd.DataFrame:
+def protocols_table(this: Run, legacy: Run, names: Names) -> pd.DataFrame:
     """Table I's plain 5-fold means side by side, per method: the paper's, the legacy
     protocol's and this run's; a source without the method is left out."""
     sources = {"legacy experiments, LEGACY (leaks)": legacy.summary}
     sources[f"this run, {setup_columns(this.summary)['protocol']}"] = this.summary
     paper = paper_table()
     records = []
-    for method in TABLE1_METHODS:
-        name, _ = PAPER_TABLE1[method]
-        records.append(
-            {"method": name, "source": "paper", **cells(paper[paper["method"] == method], ROWS)}
-        )
+    for method in names.table1:
+        if method in PAPER_TABLE1:
+            name, _ = PAPER_TABLE1[method]
+            found = cells(paper[paper["method"] == method], ROWS)
+            records.append({"method": name, "source": "paper", **found})
         records += [
-            {"method": METHOD_NAMES[method], "source": source, **_mean_cells(summary, method)}
+            {"method": names[method], "source": source, **_mean_cells(summary, method)}
             for source, summary in sources.items()
             if summary is not None and method in summary["mean"]
         ]
     return pd.DataFrame.from_records(records).fillna("–")
 
 
-def protocols_page(this: Run, legacy: Run) -> str:
+def protocols_page(this: Run, legacy: Run, names: Names) -> str:
     """reports/protocols.md: the two protocols and the paper, side by side."""
     return (
         "# Protocols side by side: plain 5-fold means of minADE20/minFDE20 (m)\n\n"
@@ -180,4 +178,4 @@ def protocols_page(this: Run, legacy: Run) -> str:
         "position, so it is shown for comparison with published figures only), beside the "
         "paper's Table I. A method missing from a protocol's five folds has no row there. "
         "rel = Top k% / All.\n\n"
-    ) + render(protocols_table(this, legacy))
+    ) + render(protocols_table(this, legacy, names))

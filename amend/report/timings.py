@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pandas as pd
 
-from amend.config import FOLDS
+from amend.config.core import FOLDS
 from amend.report.common import render
 
 TIMED_STAGES = {  # stage: its learning curves under plots/, {fold} and {method} filled in

@@ -11,3 +11,5 @@ ended: null
 migrated_from:
   path: reports/experiments/alpha-0-hotel
   commit: 1bbbdde9713549612cb63dd7c8f4db3025722fa8
+machine:  # made before amend/kernels.py pinned torch's kernels
+  kernels: before-pin

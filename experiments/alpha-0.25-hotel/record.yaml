@@ -11,3 +11,5 @@ ended: null
 migrated_from:
   path: reports/experiments/alpha-0.25-hotel
   commit: 1e5bc5599364c4b55559ed9ecba11fc4b10d2c7d
+machine:  # made before amend/kernels.py pinned torch's kernels
+  kernels: before-pin

@@ -10,3 +10,5 @@ ended: null
 migrated_from:
   path: reports/experiments/alpha-0.5-hotel
   commit: 843b1048781b59dbbc699bef39c40180d6a0b958
+machine:  # made before amend/kernels.py pinned torch's kernels
+  kernels: before-pin

@@ -11,3 +11,5 @@ ended: null
 migrated_from:
   path: reports/experiments/alpha-1-hotel
   commit: 98ed6a0820fb1f034aad38e0ea169d0963ac1578
+machine:  # made before amend/kernels.py pinned torch's kernels
+  kernels: before-pin

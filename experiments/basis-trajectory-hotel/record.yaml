@@ -11,3 +11,5 @@ ended: null
 migrated_from:
   path: reports/experiments/basis-trajectory-hotel
   commit: 7088e2fed4cb4b08b9955c1a74d1d5149ed7a2a7
+machine:  # made before amend/kernels.py pinned torch's kernels
+  kernels: before-pin

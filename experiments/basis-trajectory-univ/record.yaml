@@ -11,3 +11,5 @@ ended: null
 migrated_from:
   path: reports/experiments/basis-trajectory-univ
   commit: ab93896ac16110950523bdf013ba7269c0f7d6d0
+machine:  # made before amend/kernels.py pinned torch's kernels
+  kernels: before-pin

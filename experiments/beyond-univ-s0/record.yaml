@@ -15,3 +15,5 @@ targets:
 - diagnose@univ
 started: '2026-12-18T03:20:02Z'
 ended: '2026-12-18T03:48:28+00:00'
+machine:  # made before amend/kernels.py pinned torch's kernels
+  kernels: before-pin

@@ -14,3 +14,5 @@ targets:
 - diagnose@univ
 started: '2026-12-18T04:17:57Z'
 ended: '2026-12-18T04:20:33+00:00'
+machine:  # made before amend/kernels.py pinned torch's kernels
+  kernels: before-pin

@@ -11,3 +11,5 @@ ended: null
 migrated_from:
   path: reports/experiments/init-pretrained-hotel
   commit: 39716e47bed4be01814fc0bd8f148a208cf967b7
+machine:  # made before amend/kernels.py pinned torch's kernels
+  kernels: before-pin

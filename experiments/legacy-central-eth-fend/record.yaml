@@ -11,3 +11,5 @@ ended: null
 migrated_from:
   path: reports/experiments/legacy-central-eth-fend
   commit: bfe40538a7afad38801ac9a078c9a0bb7922dd6d
+machine:  # made before amend/kernels.py pinned torch's kernels
+  kernels: before-pin

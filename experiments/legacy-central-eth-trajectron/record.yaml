@@ -11,3 +11,5 @@ ended: null
 migrated_from:
   path: reports/experiments/legacy-central-eth-trajectron
   commit: 9d3a719e489f61d95e371be466b9713a667cd430
+machine:  # made before amend/kernels.py pinned torch's kernels
+  kernels: before-pin

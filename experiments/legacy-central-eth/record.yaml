@@ -11,3 +11,5 @@ ended: null
 migrated_from:
   path: reports/experiments/legacy-central-eth
   commit: a88835e42c6ae098b3b5f6c2367c87a77ec4c869
+machine:  # made before amend/kernels.py pinned torch's kernels
+  kernels: before-pin

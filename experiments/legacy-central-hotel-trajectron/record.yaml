@@ -11,3 +11,5 @@ ended: null
 migrated_from:
   path: reports/experiments/legacy-central-hotel-trajectron
   commit: 481051530289ff9290e50d4d3fdf892a392a9d5b
+machine:  # made before amend/kernels.py pinned torch's kernels
+  kernels: before-pin

@@ -11,3 +11,5 @@ ended: null
 migrated_from:
   path: reports/experiments/legacy-central-hotel
   commit: 8b62c8f9f529c46b1af3a1b81e43b2cf4c107871
+machine:  # made before amend/kernels.py pinned torch's kernels
+  kernels: before-pin

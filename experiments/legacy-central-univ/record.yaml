@@ -11,3 +11,5 @@ ended: null
 migrated_from:
   path: reports/experiments/legacy-central-univ
   commit: 693d4e09b7b87cb703ca55be9f11e2c7cdc65203
+machine:  # made before amend/kernels.py pinned torch's kernels
+  kernels: before-pin

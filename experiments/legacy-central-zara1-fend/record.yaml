@@ -11,3 +11,5 @@ ended: null
 migrated_from:
   path: reports/experiments/legacy-central-zara1-fend
   commit: 87d7ed8b8e7b20b67238c366aac9e03733826302
+machine:  # made before amend/kernels.py pinned torch's kernels
+  kernels: before-pin

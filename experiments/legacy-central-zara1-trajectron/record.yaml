@@ -11,3 +11,5 @@ ended: null
 migrated_from:
   path: reports/experiments/legacy-central-zara1-trajectron
   commit: d38663b2c32df4c5ae55a4b30801f5110401bd0a
+machine:  # made before amend/kernels.py pinned torch's kernels
+  kernels: before-pin

@@ -11,3 +11,5 @@ ended: null
 migrated_from:
   path: reports/experiments/legacy-central-zara1
   commit: b158a0524a7ded7eed233adb7fac8d87fde4f762
+machine:  # made before amend/kernels.py pinned torch's kernels
+  kernels: before-pin

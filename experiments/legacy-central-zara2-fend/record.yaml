@@ -11,3 +11,5 @@ ended: null
 migrated_from:
   path: reports/experiments/legacy-central-zara2-fend
   commit: 3eff0c81945cf167a47c45078bb9ae6abe2a7781
+machine:  # made before amend/kernels.py pinned torch's kernels
+  kernels: before-pin

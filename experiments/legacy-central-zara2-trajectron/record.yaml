@@ -11,3 +11,5 @@ ended: null
 migrated_from:
   path: reports/experiments/legacy-central-zara2-trajectron
   commit: 50b1808e2bd6f81f59416a56741b47903ade10b3
+machine:  # made before amend/kernels.py pinned torch's kernels
+  kernels: before-pin

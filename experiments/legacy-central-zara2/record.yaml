@@ -11,3 +11,5 @@ ended: null
 migrated_from:
   path: reports/experiments/legacy-central-zara2
   commit: 353dd226b9f26b2383609d43c9d408b4d62eebc7
+machine:  # made before amend/kernels.py pinned torch's kernels
+  kernels: before-pin

@@ -11,3 +11,5 @@ ended: null
 migrated_from:
   path: reports/experiments/n_clusters-2-univ
   commit: deba0aad88afac317411fdc1c82cfc6157e720f3
+machine:  # made before amend/kernels.py pinned torch's kernels
+  kernels: before-pin

@@ -10,3 +10,5 @@ ended: null
 migrated_from:
   path: reports/experiments/seed-0-univ
   commit: b453e8f8619989272f4acb0abeb342e69db24dd2
+machine:  # made before amend/kernels.py pinned torch's kernels
+  kernels: before-pin

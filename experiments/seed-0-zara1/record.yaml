@@ -10,3 +10,5 @@ ended: null
 migrated_from:
   path: reports/experiments/seed-0-zara1
   commit: c0b3017319d8985d27f92a16df1a3abc479357d0
+machine:  # made before amend/kernels.py pinned torch's kernels
+  kernels: before-pin

@@ -10,3 +10,5 @@ ended: null
 migrated_from:
   path: reports/experiments/seed-0-zara2
   commit: 6c8fca47430a85d7b2054ecc2b18c244f9b23f81
+machine:  # made before amend/kernels.py pinned torch's kernels
+  kernels: before-pin

@@ -11,3 +11,5 @@ ended: null
 migrated_from:
   path: reports/experiments/seed-1-eth
   commit: d56adce0fb8925bc1d4233c31bd20858627cfa1e
+machine:  # made before amend/kernels.py pinned torch's kernels
+  kernels: before-pin

@@ -11,3 +11,5 @@ ended: null
 migrated_from:
   path: reports/experiments/seed-1-hotel
   commit: 66b1048793ad9d43a7578a4963c515f70196c7c1
+machine:  # made before amend/kernels.py pinned torch's kernels
+  kernels: before-pin

@@ -11,3 +11,5 @@ ended: null
 migrated_from:
   path: reports/experiments/seed-2-hotel
   commit: 930642c0060448a4c2dfa00f61036e62488a7573
+machine:  # made before amend/kernels.py pinned torch's kernels
+  kernels: before-pin

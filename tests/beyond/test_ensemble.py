@@ -3,10 +3,10 @@ import dataclasses
 import torch
 
 from amend.beyond.ensemble import Distilled, coverage_loss, reduce_hypotheses, to_agent_frame
-from amend.config import BackboneConfig
+from amend.config.backbone import BackboneConfig
 from amend.data.batches import to_world
 from amend.losses import ewta_loss
-from amend.models.registry import build_backbone
+from amend.models.registry import backbone_settings, build_backbone
 
 
 def _straight(end: tuple[float, float], steps: int = 12) -> torch.Tensor:
@@ -54,7 +54,7 @@ def test_the_agent_frame_is_the_inverse_of_the_world_frame():
 def test_a_student_covering_its_teacher_exactly_has_ewta_loss_alone(hotel):
     cfg = BackboneConfig(dropout=0.0)
     torch.manual_seed(0)
-    student = Distilled(cfg, weight=1.0)
+    student = Distilled(cfg, backbone_settings("ewta"), weight=1.0)
     batch = hotel.select(slice(0, 64))
     with torch.no_grad():
         own = dataclasses.replace(batch, label=student.predict(batch))  # world frame

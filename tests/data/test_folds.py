@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from amend.config import DataConfig
+from amend.config.data import DataConfig
 from amend.data.folds import build_split, model_inputs, scene_states
 from amend.data.raw import SCENES, DataError, split_files
 
@@ -47,7 +47,7 @@ BASIC_ROWS = [
 def test_frames_are_divided_by_ten_and_shifted_and_means_subtracted(
     tracks_file: Callable[..., Path],
 ) -> None:
-    grid, track, span = scene_states(tracks_file(BASIC_ROWS), "backward")
+    grid, track, span, _ = scene_states(tracks_file(BASIC_ROWS), "backward")
     # columns: 7 (history padding) + 4 frames + 12 (future padding) = 23
     assert grid.shape == (2, 23, 6)
     assert track.tolist() == [1, 2]
@@ -61,7 +61,7 @@ def test_frames_are_divided_by_ten_and_shifted_and_means_subtracted(
 
 
 def test_backward_derivatives(tracks_file: Callable[..., Path]) -> None:
-    grid, _, _ = scene_states(tracks_file(BASIC_ROWS), "backward")
+    grid, _, _, _ = scene_states(tracks_file(BASIC_ROWS), "backward")
     # x = 1, 2, 4, 8: differences 1, 2, 4 over 0.4 s -> 2.5, 5, 10; the first copies 2.5
     np.testing.assert_allclose(grid[0, 7:11, 2], [2.5, 2.5, 5.0, 10.0])
     # on velocity: differences 0, 2.5, 5 / 0.4 -> 0, 6.25, 12.5; the first copies 0
@@ -72,7 +72,7 @@ def test_backward_derivatives(tracks_file: Callable[..., Path]) -> None:
 
 
 def test_central_derivatives_are_the_legacy_gradient(tracks_file: Callable[..., Path]) -> None:
-    grid, _, _ = scene_states(tracks_file(BASIC_ROWS), "central")
+    grid, _, _, _ = scene_states(tracks_file(BASIC_ROWS), "central")
     # np.gradient([1, 2, 4, 8], 0.4): edges (2-1)/0.4 = 2.5, (8-4)/0.4 = 10; interior
     # (4-1)/0.8 = 3.75, (8-2)/0.8 = 7.5
     np.testing.assert_allclose(grid[0, 7:11, 2], [2.5, 3.75, 7.5, 10.0])
@@ -98,7 +98,7 @@ def test_a_gap_splits_the_track_without_interpolation(
 ) -> None:
     path = tracks_file(GAP_ROWS)
     with caplog.at_level(logging.WARNING, logger="amend.data.folds"):
-        grid, track, span = scene_states(path, "backward")
+        grid, track, span, _ = scene_states(path, "backward")
     assert track.tolist() == [3, 3, 7]
     assert span.tolist() == [[0, 2], [4, 5], [0, 1]]
     # the second piece's velocity is its own (12 - 10) / 0.4 = 5, never (10 - 2) / 0.4 = 20

@@ -3,9 +3,9 @@ import math
 
 import torch
 
-from amend.config import BackboneConfig
+from amend.config.backbone import BackboneConfig
 from amend.losses import ewta_loss
-from amend.models.contrastive import WEIGHT
+from amend.models.contrastive import Settings
 from amend.models.registry import build_backbone
 
 
@@ -23,7 +23,7 @@ def test_contrastive_predicts_as_its_ewta_part_and_adds_the_weighted_term(hotel)
     assert extra.shape == (64,)
     assert (extra >= 0).all() and (extra > 0).any()  # some anchors have positives
     # -log of a softmax share: at most the logit range (2 / 0.1) plus log(63 others), × 0.1 / 0.07
-    assert extra.max() <= WEIGHT * (0.1 / 0.07) * (2 / 0.1 + math.log(63)) + 1e-3
+    assert extra.max() <= Settings().weight * (0.1 / 0.07) * (2 / 0.1 + math.log(63)) + 1e-3
 
 
 def test_an_anchor_without_positives_adds_0_and_still_counts_in_the_batch_mean(hotel):

@@ -3,7 +3,8 @@ import math
 import numpy as np
 import torch
 
-from amend.config import BackboneConfig, DataConfig
+from amend.config.backbone import BackboneConfig
+from amend.config.data import DataConfig
 from amend.data import DT_S, T_HIST, T_PRED
 from amend.data.batches import batches, to_world
 from amend.data.folds import model_inputs

@@ -2,11 +2,11 @@ import dataclasses
 
 import torch
 
-from amend.config import BackboneConfig
+from amend.config.backbone import BackboneConfig
 from amend.data import T_PRED
 from amend.losses import ewta_loss
 from amend.models.fend import (
-    CONTRASTIVE_FROM,
+    Settings,
     TrajectoryAutoencoder,
     contrastive_weight,
     n_schedule,
@@ -18,7 +18,7 @@ def test_fend_schedules():
     assert [n_schedule(e, 20) for e in (1, 5, 6, 10, 11, 15, 16, 20, 21, 25)] == [
         20, 20, 10, 10, 5, 5, 2, 2, 1, 1,
     ]  # fmt: skip
-    assert [contrastive_weight(e) for e in (1, 15, 16, 19, 20, 25)] == [0, 0, 1, 1, 0.2, 0.2]
+    assert [contrastive_weight(e, 16) for e in (1, 15, 16, 19, 20, 25)] == [0, 0, 1, 1, 0.2, 0.2]
 
 
 def test_autoencoder_codes_ignore_the_padding_before_the_first_observed_step(hotel):
@@ -62,14 +62,14 @@ def test_fend_adds_its_terms_from_the_contrastive_epoch_with_momentum_prototypes
     labels = torch.stack([torch.arange(512) % 2, torch.arange(512) % 3], dim=1)
     train = dataclasses.replace(train, label=labels)
     batch = train.select(slice(0, 64))
-    model.start_epoch(CONTRASTIVE_FROM - 1, train, 256)
+    model.start_epoch(Settings().contrastive_from - 1, train, 256)
     plain = model.loss(batch, 20)
     model.eval()  # no dropout: the EWTA part is then the same in both calls
-    model.start_epoch(CONTRASTIVE_FROM - 1, train, 256)
+    model.start_epoch(Settings().contrastive_from - 1, train, 256)
     with torch.no_grad():
         ewta = ewta_loss(model.trajectories(batch), batch.y, 20)
         assert torch.allclose(model.loss(batch, 20), ewta)
-        model.start_epoch(CONTRASTIVE_FROM, train, 256)
+        model.start_epoch(Settings().contrastive_from, train, 256)
         assert [p.shape for p, _ in model.prototypes] == [(2, 232), (3, 232)]
         assert all(abs(phi.mean() - 0.1) < 1e-6 for _, phi in model.prototypes)
         assert (model.loss(batch, 20) > ewta).all()  # cross-entropy and SupCon are positive
@@ -78,7 +78,7 @@ def test_fend_adds_its_terms_from_the_contrastive_epoch_with_momentum_prototypes
     with torch.no_grad():
         for parameter in model.parameters():
             parameter.add_(1.0)
-    model.start_epoch(CONTRASTIVE_FROM + 1, train, 256)
+    model.start_epoch(Settings().contrastive_from + 1, train, 256)
     key = "projection.bias"
     assert torch.allclose(model.momentum[key], before[key] + 0.1)  # m = 0.9
     assert torch.allclose(model.state_dict()[key], before[key] + 1.0)  # weights restored

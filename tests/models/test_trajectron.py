@@ -1,15 +1,15 @@
 import torch
 
-from amend.config import BackboneConfig
+from amend.config.backbone import BackboneConfig
 from amend.data import T_PRED
 from amend.io import load_checkpoint, save_checkpoint
-from amend.models.registry import build_backbone, load_backbone
-from amend.models.trajectron import TrajectronCVAE, _sample
+from amend.models.registry import backbone_config, build_backbone, load_backbone
+from amend.models.trajectron import Trajectron, _sample
 
 
 def _model() -> torch.nn.Module:
     torch.manual_seed(0)
-    return build_backbone(BackboneConfig(name="trajectron_cvae"))
+    return build_backbone(BackboneConfig(name="trajectron"))
 
 
 def test_cvae_draws_distinct_trajectories_of_the_interface_shape(hotel):
@@ -48,10 +48,10 @@ def test_cvae_checkpoint_keeps_the_annealing_step(hotel, tmp_path):
     model = _model()
     model.loss(hotel.select(slice(0, 64)), 1)
     path = tmp_path / "cvae.pt"
-    save_checkpoint(path, model.state_dict(), BackboneConfig(name="trajectron_cvae").model_dump())
+    save_checkpoint(path, model.state_dict(), backbone_config(model.config, model.settings))
     loaded = load_backbone(path)
     assert int(loaded.step) == 1
-    assert load_checkpoint(path)["config"]["name"] == "trajectron_cvae"
+    assert load_checkpoint(path)["config"]["backbone"]["name"] == "trajectron"
 
 
 def _decode_with_gru_cell(model, x, z, current):
@@ -78,7 +78,7 @@ def test_cvae_decoder_computes_what_a_gru_cell_computes(hotel, monkeypatch):
     batch = hotel.select(slice(0, 64))
 
     def run(decode) -> tuple[torch.Tensor, ...]:
-        monkeypatch.setattr(TrajectronCVAE, "decode", decode)
+        monkeypatch.setattr(Trajectron, "decode", decode)
         model.zero_grad()
         model.step.zero_()
         torch.manual_seed(1)  # the dropout masks and the fed-back draws
@@ -88,7 +88,7 @@ def test_cvae_decoder_computes_what_a_gru_cell_computes(hotel, monkeypatch):
         drawn = model.trajectories(batch)
         return loss, drawn, *(p.grad.clone() for p in model.parameters())
 
-    factored = run(TrajectronCVAE.decode)
+    factored = run(Trajectron.decode)
     reference = run(_decode_with_gru_cell)
     for ours, theirs in zip(factored, reference, strict=True):
         torch.testing.assert_close(ours, theirs, rtol=1e-4, atol=1e-5)

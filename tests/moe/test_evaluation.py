@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 import torch
 
-from amend.config import BackboneConfig
+from amend.config.backbone import BackboneConfig
 from amend.models.registry import build_backbone
 from amend.moe.evaluation import evaluate_amend, selections
 from amend.moe.router import Router

@@ -1,6 +1,9 @@
 import torch
 
-from amend.config import BackboneConfig, TrainConfig, load_params
+from amend.config.backbone import BackboneConfig
+from amend.config.expert import ExpertConfig
+from amend.config.params import load_params
+from amend.config.train import TrainConfig
 from amend.models.registry import build_backbone
 from amend.moe.experts import expert_weights, new_expert, train_expert, train_experts
 
@@ -12,13 +15,14 @@ def test_eq1_weights():
     assert expert_weights(labels, 1, 1.0).tolist() == [0.0, 2.0, 0.0, 2.0]  # disjoint
 
 
-def test_expert_init_from_scratch_or_pretrained():
+def test_expert_init_from_scratch_or_pretrained(repo):
+    params = load_params(repo / "params.yaml")
     torch.manual_seed(0)
     pretrained = build_backbone(BackboneConfig()).state_dict()
-    copied = new_expert(BackboneConfig(), "pretrained", pretrained).state_dict()
-    assert all(torch.equal(copied[k], v) for k, v in pretrained.items())
-    scratch = new_expert(BackboneConfig(), "scratch", pretrained).state_dict()
-    assert not all(torch.equal(scratch[k], v) for k, v in pretrained.items())
+    for init, equal in (("pretrained", True), ("scratch", False)):
+        setup = params.model_copy(update={"expert": ExpertConfig(init=init)})
+        state = new_expert(setup, pretrained).state_dict()
+        assert all(torch.equal(state[k], v) for k, v in pretrained.items()) is equal
 
 
 def test_experts_trained_in_workers_equal_each_trained_here(hotel, repo):

@@ -5,7 +5,7 @@ import pytest
 import torch
 import torch.nn.functional as F
 
-from amend.config import BackboneConfig
+from amend.config.backbone import BackboneConfig
 from amend.io import save_checkpoint
 from amend.models.registry import build_backbone
 from amend.moe.router import Router, accuracy_validation, load_router, route_scores

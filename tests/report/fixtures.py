@@ -1,5 +1,12 @@
 """Hand-made fold metrics and records shared by the report tests."""
 
+from pathlib import Path
+
+from amend.config.params import load_params
+from amend.report.common import Names
+
+NAMES = Names.of(load_params(Path(__file__).parents[2] / "params.yaml").backbones.root)
+
 
 def block(all_fde: float) -> dict:
     """A method's metrics block: All ADE 0.5, FDE ``all_fde``; Top k % and VaR97 scaled."""

@@ -4,6 +4,7 @@ import numpy as np
 import torch
 
 from amend.report.beyond import diagnostics_page, diagnostics_tables, table4, table4_page
+from tests.report.fixtures import NAMES
 
 N = 200
 DIFFICULTY = torch.arange(float(N))
@@ -42,7 +43,7 @@ COSTS = {"ewta": 1000.0, "weighted": 1000.0, "distilled": 1000.0, "ensemble": 30
 
 
 def test_table4_cells_differences_and_the_goal():
-    raw = table4({"univ": [_record(0), _record(1)]}, COSTS, seed=0)
+    raw = table4({"univ": [_record(0), _record(1)]}, COSTS, 0, NAMES)
     table = raw.set_index("method")
     ewta, weighted = table.loc["Traj++ EWTA"], table.loc["EWTA, difficulty-weighted loss (IV a)"]
     assert ewta["top1 minFDE"] == "1.50±0.71" and ewta["goal"] == "–" and ewta["Δ all"] == "–"
@@ -62,7 +63,7 @@ def test_table4_cells_differences_and_the_goal():
 def test_a_method_missing_from_a_seed_is_compared_on_the_seeds_that_hold_it():
     second = _record(1)
     del second["errors"]["univ"]["ewta.npz"][1]["weighted"]
-    table = table4({"univ": [_record(0), second]}, COSTS, seed=0).set_index("method")
+    table = table4({"univ": [_record(0), second]}, COSTS, 0, NAMES).set_index("method")
     weighted = table.loc["EWTA, difficulty-weighted loss (IV a)"]
     assert weighted["seeds"] == "0" and weighted["top1 minFDE"] == "0.80"  # one seed: no std
     assert weighted["Δ all"] == "-0.20 [-0.20, -0.20]"  # against seed 0's EWTA only

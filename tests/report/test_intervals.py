@@ -1,11 +1,11 @@
 import pytest
 import torch
 
-from amend.config import FOLDS
+from amend.config.core import FOLDS
 from amend.report.common import summarise
 from amend.report.intervals import interval_scopes, interval_table, intervals_page
 from amend.report.run import Run
-from tests.report.fixtures import block
+from tests.report.fixtures import NAMES, block
 
 
 def _errors(n: int, seed: int, scale: float) -> tuple[torch.Tensor, torch.Tensor]:
@@ -19,7 +19,7 @@ def test_interval_table_per_fold_mean_of_folds_and_paired_differences():
         difficulty = torch.rand(n, generator=torch.Generator().manual_seed(10 + i))
         ewta = _errors(n, i, 1.0)
         per_fold[fold] = difficulty, {"ewta": ewta, "amend": ewta, "fend": _errors(n, 5 + i, 2.0)}
-    table = interval_table(interval_scopes(per_fold, seed=0), "fde")
+    table = interval_table(interval_scopes(per_fold, seed=0), "fde", NAMES)
     assert list(table["scope"].unique()) == ["eth", "hotel", "mean of folds"]
     eth = table[table["scope"] == "eth"].drop(columns="scope").set_index("method")
     assert list(eth.index) == [
@@ -53,10 +53,10 @@ def test_the_intervals_page_shows_a_mean_of_folds_only_with_every_fold():
     }
     sources = {fold: {"ewta": "legacy"} for fold in FOLDS}
     run = Run(metrics, summarise(metrics, "central"), errors, sources)
-    text = intervals_page(run, seed=0)
+    text = intervals_page(run, 0, NAMES)
     assert "LEAKING" in text and "eth from `legacy`" in text
     assert "| mean of folds | Traj++ EWTA |" in text.replace("  ", "")
     del errors["zara2"]
-    text = intervals_page(run, seed=0)
+    text = intervals_page(run, 0, NAMES)
     assert "| zara1 | Traj++ EWTA |" in text.replace("  ", "") and "mean of folds" not in text
-    assert "No fold has per-sample errors." in intervals_page(Run(metrics, run.summary), seed=0)
+    assert "No fold has per-sample errors." in intervals_page(Run(metrics, run.summary), 0, NAMES)

@@ -3,6 +3,7 @@ from pathlib import Path
 from amend.records import load_index, load_record
 from amend.report.pages import FIGURES, PAGES, Inputs, build, fig2
 from amend.report.run import Run, legacy_run
+from tests.report.fixtures import NAMES
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -25,7 +26,7 @@ def test_every_registered_page_builds_from_the_committed_records():
     index = load_index(folder)
     records = {name: load_record(folder / name) for name in index.names()}
     legacy = legacy_run(records, index.legacy, "hotel")
-    inputs = Inputs(legacy, legacy, records, index, {}, seed=0, costs={})
+    inputs = Inputs(legacy, legacy, records, index, {}, seed=0, costs={}, names=NAMES)
     pages, figures = build(inputs)
     assert set(pages) == set(PAGES) and set(figures) == set(FIGURES)
     assert all(text.startswith("# ") for text in pages.values())

@@ -3,7 +3,7 @@ import torch
 
 from amend.report.run import Run, legacy_run, merge_errors, origin
 from amend.report.tables import table1, table1_page, table2_page, table3_page
-from tests.report.fixtures import AMEND_FOLDS, PER_FOLD, SETUP, block, record
+from tests.report.fixtures import AMEND_FOLDS, NAMES, PER_FOLD, SETUP, block, record
 
 
 def _errors(n: int, seed: int, scale: float) -> tuple[torch.Tensor, torch.Tensor]:
@@ -29,10 +29,10 @@ def test_the_legacy_run_takes_each_method_from_the_record_the_index_names():
     run = legacy_run(records, sources, "hotel")
     assert run.per_fold["eth"] == {"n_test": 100, "ewta": block(3.0), "trajectron": block(5.0)}
     assert run.per_fold["univ"] == PER_FOLD["univ"] and run.sources == sources
-    text = table1_page(run)
+    text = table1_page(run, NAMES)
     assert "LEAKING" in text and "univ from `legacy`" in text
     assert "eth: ewta from `legacy-eth`, trajectron from `legacy-eth-trajectron`" in text
-    mean = table1(run).set_index(["scope", "method"]).loc[("5-fold mean", "Traj++ EWTA")]
+    mean = table1(run, NAMES).set_index(["scope", "method"]).loc[("5-fold mean", "Traj++ EWTA")]
     assert mean["top1"] == "2.00/10.00"  # Top 1 % FDE (12 + 8) / 2
     assert legacy_run(records, {}, "hotel").summary is None
 
@@ -60,7 +60,7 @@ def test_the_legacy_table2_table3_and_fig2_come_from_the_records_with_amend():
     }
     sources = {"eth": {"ewta": "legacy", "amend": "legacy-eth"}, "univ": {"amend": "legacy-univ"}}
     run = legacy_run(records, sources, "hotel")
-    text = table2_page(run)
+    text = table2_page(run, NAMES)
     assert "Table II: AMEND variants" in text and "LEAKING" in text
     assert "eth from `legacy-eth`, univ from `legacy-univ`" in text  # AMEND's sources only
     # AMEND's All FDE 0.5 on eth and 1.5 on univ; α differs, so it shows as –

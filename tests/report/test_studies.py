@@ -2,7 +2,7 @@ import pandas as pd
 import pytest
 import torch
 
-from amend.config import FOLDS
+from amend.config.core import FOLDS
 from amend.records import Sweep
 from amend.report.common import summarise
 from amend.report.studies import (
@@ -14,7 +14,7 @@ from amend.report.studies import (
     sweep_table,
     sweeps_page,
 )
-from tests.report.fixtures import AMEND_FOLDS, PER_FOLD, SETUP, block
+from tests.report.fixtures import AMEND_FOLDS, NAMES, PER_FOLD, SETUP, block
 
 HOTEL = {"hotel": AMEND_FOLDS["eth"]}
 
@@ -80,7 +80,7 @@ def test_seed_table_gives_mean_and_sample_std_over_each_seed_group():
         },
         "hotel": {"h0": _seed_run(0, 0.2, folds=HOTEL), "h1": _seed_run(1, 0.4, folds=HOTEL)},
     }
-    table = seed_table(groups)
+    table = seed_table(groups, NAMES)
     hotel = table[table["folds"] == "hotel"].set_index("method")
     assert hotel.loc["AMEND", "all"] == "0.50±0.00/0.30±0.14"
     table = table[table["folds"] != "hotel"].set_index("method")
@@ -93,11 +93,13 @@ def test_seed_table_gives_mean_and_sample_std_over_each_seed_group():
     assert table.loc["Traj++ EWTA", "all"] == "0.50±0.00/1.50±0.00"
     assert table.loc["AMEND − EWTA", "all"] == "+0.00±0.00/-0.90±0.10"
     # AMEND's All FDE 1.499 against EWTA's 1.5 in both seeds: -0.001 shows as +0.00
-    tiny = seed_table({"g": {f"s{s}": _seed_run(s, 1.499) for s in range(2)}}).set_index("method")
+    tiny = seed_table({"g": {f"s{s}": _seed_run(s, 1.499) for s in range(2)}}, NAMES).set_index(
+        "method"
+    )
     assert tiny.loc["AMEND − EWTA", "all"] == "+0.00±0.00/+0.00±0.00"
-    assert "No seed groups" in seeds_page(seed_table({}))
+    assert "No seed groups" in seeds_page(seed_table({}, NAMES))
     with pytest.raises(ValueError, match=r"index seeds.bad: .*differ in \['expert.alpha'\]"):
-        seed_table({"bad": {"a": _seed_run(0, 0.5), "b": _seed_run(1, 0.5, alpha=1.0)}})
+        seed_table({"bad": {"a": _seed_run(0, 0.5), "b": _seed_run(1, 0.5, alpha=1.0)}}, NAMES)
 
 
 def test_single_fold_seed_groups_on_every_fold_give_a_five_fold_mean_over_seeds():
@@ -111,13 +113,13 @@ def test_single_fold_seed_groups_on_every_fold_give_a_five_fold_mean_over_seeds(
         fold: {f"seed-{s}-{fold}": run(fold, s, 0.1 * (i + 1) + 0.2 * s) for s in (0, 1)}
         for i, fold in enumerate(FOLDS)
     }
-    table = seed_table(groups)
+    table = seed_table(groups, NAMES)
     mean = table[table["folds"] == "5-fold mean"].set_index("method")
     assert mean.index.tolist() == ["Traj++ EWTA", "AMEND", "AMEND − EWTA"]
     assert mean.loc["AMEND", "seeds"] == "0+1" and mean.loc["AMEND", "all"] == "0.50±0.00/0.40±0.14"
     assert mean.loc["AMEND − EWTA", "all"] == "+0.00±0.00/-0.60±0.14"
     assert (table["folds"] != "5-fold mean").sum() == 3 * len(FOLDS)
-    partial = seed_table({k: v for k, v in groups.items() if k != "eth"})
+    partial = seed_table({k: v for k, v in groups.items() if k != "eth"}, NAMES)
     assert "5-fold mean" not in set(partial["folds"])
 
 

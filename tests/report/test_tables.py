@@ -12,7 +12,7 @@ from amend.report.tables import (
     table3,
     table3_page,
 )
-from tests.report.fixtures import AMEND_FOLDS, PER_FOLD, SETUP, block, record
+from tests.report.fixtures import AMEND_FOLDS, NAMES, PER_FOLD, SETUP, block, record
 
 
 def _run(per_fold: dict, derivative: str = "backward", setup: dict | None = None) -> Run:
@@ -39,7 +39,7 @@ def test_the_long_table_holds_numbers_one_per_cell():
 
 
 def test_table1_cells_and_relative_columns():
-    table = table1(_run(PER_FOLD))
+    table = table1(_run(PER_FOLD), NAMES)
     eth = table[(table.scope == "eth") & (table.method == "Traj++ EWTA")].iloc[0]
     assert eth["top1"] == "2.00/4.00"
     assert eth["rel_top1"] == "4.0/4.0"  # Top 1 % / All = 2.0 / 0.5 and 4.0 / 1.0
@@ -51,15 +51,15 @@ def test_table1_cells_and_relative_columns():
 
 
 def test_table1_page_computes_its_facts_and_says_when_it_leaks():
-    text = table1_page(_run(PER_FOLD, "central"))
+    text = table1_page(_run(PER_FOLD, "central"), NAMES)
     assert "LEGACY" in text and "LEAK" in text
     assert "(univ holds 75%)" in text  # 300 of 400 test samples
     assert "eth's Top 1% holds only 1 samples" in text
-    assert "LEAK" not in table1_page(_run(PER_FOLD))
+    assert "LEAK" not in table1_page(_run(PER_FOLD), NAMES)
 
 
 def test_table1_holds_the_headline_rows_only():
-    table = table1(_run(AMEND_FOLDS, setup=SETUP))
+    table = table1(_run(AMEND_FOLDS, setup=SETUP), NAMES)
     assert set(table[table.scope == "eth"].method) == {"Traj++ EWTA", "AMEND"}
 
 
@@ -78,7 +78,7 @@ def test_merge_fold_joins_stage_files_and_checks_them():
 def test_table2_names_the_source_of_every_row():
     summary = summarise(AMEND_FOLDS, "backward", SETUP)
     recorded = summarise(AMEND_FOLDS, "backward", {**SETUP, "cluster.basis": "trajectory"})
-    table = table2({"this run": summary, "experiment basis-trajectory": recorded})
+    table = table2({"this run": summary, "experiment basis-trajectory": recorded}, NAMES)
     amend = table[table.rows == "AMEND"]
     assert amend.source.tolist() == ["this run", "experiment basis-trajectory"]
     assert amend["cluster.basis"].tolist() == ["latent", "trajectory"]
@@ -91,7 +91,9 @@ def test_table2_takes_routing_rows_from_a_record_when_this_run_has_no_amend_mean
     partial = summarise({"eth": PER_FOLD["eth"], "univ": AMEND_FOLDS["univ"]}, "backward", SETUP)
     other = summarise(AMEND_FOLDS, "backward", {**SETUP, "expert.alpha": 1.0})
     same = summarise({"univ": AMEND_FOLDS["univ"]}, "backward", SETUP)
-    table = table2({"this run": partial, "experiment alpha-1": other, "experiment univ": same})
+    table = table2(
+        {"this run": partial, "experiment alpha-1": other, "experiment univ": same}, NAMES
+    )
     routing = table[table.rows.str.startswith("AMEND, ")]
     assert set(routing.source) == {"experiment univ"}  # this run's setup, on its own folds
     assert routing["folds"].iloc[0] == "univ"
@@ -115,7 +117,7 @@ def test_protocols_table_puts_the_paper_legacy_and_this_run_side_by_side():
         "hotel",
     )
     this = _run(AMEND_FOLDS, setup=SETUP)
-    table = protocols_table(this, legacy).set_index(["method", "source"])
+    table = protocols_table(this, legacy, NAMES).set_index(["method", "source"])
     # EWTA's All FDE: (3 + 2) / 2 leaking, (1 + 2) / 2 here; the paper's 0.32
     assert table.loc[("Traj++ EWTA", "legacy experiments, LEGACY (leaks)"), "all"] == "0.50/2.50"
     assert table.loc[("Traj++ EWTA", "this run, leak-free"), "all"] == "0.50/1.50"
@@ -126,7 +128,7 @@ def test_protocols_table_puts_the_paper_legacy_and_this_run_side_by_side():
     methods = list(dict.fromkeys(table.index.get_level_values("method")))
     # Table I's order; the CVAE, CFTP and FEND from the paper alone
     assert methods == ["Traj++ (CVAE)", "Traj++ EWTA", "Contrastive (CFTP)", "FEND", "AMEND"]
-    alone = protocols_page(this, Run({}, None))
+    alone = protocols_page(this, Run({}, None), NAMES)
     assert "| Traj++ EWTA" in alone and "legacy experiments" not in alone
 
 
@@ -134,12 +136,12 @@ def test_a_method_missing_from_a_fold_has_no_fold_mean():
     partial = {"eth": PER_FOLD["eth"], "univ": AMEND_FOLDS["univ"]}
     run = _run(partial)
     assert set(run.summary["mean"]) == {"ewta"}
-    assert set(table1(run)[lambda t: t.scope == "univ"].method) == {"Traj++ EWTA", "AMEND"}
+    assert set(table1(run, NAMES)[lambda t: t.scope == "univ"].method) == {"Traj++ EWTA", "AMEND"}
 
 
 def test_a_scored_file_is_a_row_of_table1_under_its_name():
     per_fold = {fold: {**m, "mine": block(3.0)} for fold, m in PER_FOLD.items()}
-    table = table1(_run(per_fold))
+    table = table1(_run(per_fold), NAMES)
     mine = table[(table.scope == "5-fold mean") & (table.method == "mine")].iloc[0]
     assert mine["all"] == "0.50/3.00"
     assert table[table.scope == "eth"].method.tolist() == ["Traj++ EWTA", "mine"]
