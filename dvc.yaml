@@ -58,8 +58,8 @@ stages:
     do:
       cmd: >-
         python -m stages.pretrain --fold ${item} --data data/folds/${item}
-        --model models/pretrain/${item}.pt --metrics metrics/folds/${item}/ewta.json
-        --errors metrics/folds/${item}/ewta.npz --plots plots/pretrain/${item}.csv
+        --model models/pretrain/${item}.pt --metrics metrics/folds/${item}/${backbone.name}.json
+        --errors metrics/folds/${item}/${backbone.name}.npz --plots plots/pretrain/${item}.csv
       deps:
         - data/folds/${item}
         - amend/__init__.py
@@ -96,10 +96,10 @@ stages:
         - train
       outs:
         - models/pretrain/${item}.pt
-        - metrics/folds/${item}/ewta.npz:
+        - metrics/folds/${item}/${backbone.name}.npz:
             cache: false
       metrics:
-        - metrics/folds/${item}/ewta.json:
+        - metrics/folds/${item}/${backbone.name}.json:
             cache: false
       plots:
         - plots/pretrain/${item}.csv:

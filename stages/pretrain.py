@@ -1,4 +1,5 @@
-"""Stage ``pretrain@<fold>``: the Traj++ EWTA backbone, its checkpoint and test metrics."""
+"""Stage ``pretrain@<fold>``: AMEND's backbone (``backbone.name``, the Traj++ EWTA by
+default), its checkpoint and its test metrics under its own name."""
 
 from amend.data.batches import load_fold
 from amend.models.registry import build_backbone
@@ -19,7 +20,7 @@ if __name__ == "__main__":
         context=tracking(),
         stage="pretrain",
         fold=args.fold,
-        method="ewta",
+        method=params.backbone.name,
         logged=params.flat(),
         checkpoints=CHECKPOINTS,
     )
