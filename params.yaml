@@ -39,6 +39,13 @@ backbones:  # what each backbone is: amend/models/<name>.py, its row name (label
     label: FEND (re-implemented)
     contrastive_from: 16  # first epoch with the contrastive terms
     momentum: 0.9  # of the momentum copy, updated once per epoch
+  transformer:  # self-attention over the observed steps, an MLP decoder (docs/method.md)
+    label: Transformer EWTA
+    latent_dim: 64
+    heads: 4
+    layers: 2
+    feedforward: 128
+    decoder_hidden: 256
 
 train:  # the one training loop: backbone, experts, router (DESIGN §4)
   max_steps: 18000  # budget in optimiser steps (eth: about 124 epochs); stop_patience may end it earlier
@@ -65,11 +72,12 @@ route:  # which selection is the headline AMEND row
   method: router  # router | cluster
 
 baselines:  # DESIGN §7: Table I's other rows by backbone name, each trained like the backbone (baseline@)
-  methods: [trajectron, contrastive]
+  methods: [trajectron, contrastive, transformer]
   train:  # per method, the train keys its own schedule changes ({} = none)
     # Trajectron++: x0.9999 per step; its best-of-20 is fastest at batch 256 (docs/speed.md)
     trajectron: {lr_decay: 0.9999, eval_batch_size: 256}
     contrastive: {}
+    transformer: {}
 
 fend:  # DESIGN §7: FEND re-implemented on ETH-UCY (fend-autoencoder -> fend-classes -> fend)
   granularities: [20, 50, 100]  # K-means class counts on the autoencoder codes
@@ -81,7 +89,12 @@ fend:  # DESIGN §7: FEND re-implemented on ETH-UCY (fend-autoencoder -> fend-cl
 
 beyond:  # Table IV and the router diagnostics (docs/beyond.md): off until folds are listed
   folds: []  # e.g. [univ]: its stages (weighted, ensemble, distill, soft-router, diagnose) run there
-  weighted: {betas: [1.0, 3.0]}  # a. loss weight 1 + beta x difficulty percentile; beta chosen on val
+  weighted:  # a. EWTA with loss weights of one form, its grid's value chosen on val (0 = plain EWTA)
+    form: percentile  # percentile: 1 + beta x difficulty percentile | top: 1 + boost on the hardest q % | focal
+    betas: [0.0, 1.0, 3.0, 10.0, 30.0]
+    top_percents: [1.0, 3.0, 5.0, 10.0, 20.0]
+    boost: 3.0
+    gammas: [0.0, 0.5, 1.0, 2.0]  # focal: EWTA loss x (loss / batch mean)^gamma, detached
   ensemble: {iterations: 10}  # b. the C experts' C x 20 hypotheses -> 20 by K-means on endpoints
   distill: {weight: 1.0}  # c. one backbone: EWTA loss + weight x coverage of the ensemble's 20
   soft_router: {temperatures_m: [0.1, 0.5]}  # d. targets softmax(-minFDE / tau); tau chosen on val

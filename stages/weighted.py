@@ -1,5 +1,5 @@
-"""Stage ``weighted@<fold>``: Table IV a, EWTA with difficulty-aware loss weights, β
-chosen on validation, the chosen model tested."""
+"""Stage ``weighted@<fold>``: Table IV a, EWTA with loss weights of the form
+``beyond.weighted.form``, its grid's value chosen on validation, the chosen model tested."""
 
 import mlflow
 import pandas as pd
@@ -22,20 +22,21 @@ if __name__ == "__main__":
     train, val, test = load_fold(args.data)
     context, size, logged = tracking(), params.train.eval_batch_size, params.flat()
     models, scores = {}, {}
-    for beta in params.beyond.weighted.betas:
-        with stage_run(context, "weighted", args.fold, logged | {"beta": beta}, f"beta{beta}"):
+    form = params.beyond.weighted.form
+    name = {"percentile": "beta", "top": "top_percent", "focal": "gamma"}[form]
+    for value in params.beyond.weighted.grid():
+        part = f"{name}{value}"
+        with stage_run(context, "weighted", args.fold, logged | {name: value}, part):
             curve: list[dict[str, float]] = []
             model, result = train_weighted(
-                train, val, params, beta, on_epoch=epoch_logger(curve), checkpoints=CHECKPOINTS
+                train, val, params, value, on_epoch=epoch_logger(curve), checkpoints=CHECKPOINTS
             )
-            write_csv(args.plots / f"beta{beta}.csv", pd.DataFrame(curve))
-            models[beta], scores[beta] = (
-                model,
-                tail_score(*evaluate(model, val, size), val.difficulty),
-            )
-            mlflow.log_metrics({"best_epoch": result.best_epoch, "val_top5_score": scores[beta]})
+            write_csv(args.plots / f"{part}.csv", pd.DataFrame(curve))
+            models[value] = model
+            scores[value] = tail_score(*evaluate(model, val, size), val.difficulty)
+            mlflow.log_metrics({"best_epoch": result.best_epoch, "val_top5_score": scores[value]})
     chosen = best(scores)
-    with stage_run(context, "weighted", args.fold, logged | {"chosen_beta": chosen}):
+    with stage_run(context, "weighted", args.fold, logged | {f"chosen_{name}": chosen}):
         model = models[chosen]
         save_checkpoint(
             args.model, model.state_dict(), backbone_config(model.config, model.settings)
@@ -44,6 +45,6 @@ if __name__ == "__main__":
         metrics = {"n_test": len(test), "weighted": tail_table(ade, fde, test.difficulty)}
         save_errors(args.errors, test.difficulty, {"weighted": (ade, fde)})
         write_json(args.metrics, metrics)
-        choice = {"chosen_beta": chosen, "val_top5_score": {str(b): s for b, s in scores.items()}}
-        write_json(args.choice, choice)
-        mlflow.log_metrics({"chosen_beta": chosen, **flat_metrics(metrics)})
+        scored = {str(value): score for value, score in scores.items()}
+        write_json(args.choice, {"form": form, "chosen": chosen, "val_top5_score": scored})
+        mlflow.log_metrics({f"chosen_{name}": chosen, **flat_metrics(metrics)})

@@ -113,6 +113,7 @@ def amend_run(reproduced: dict) -> dict:
     params["fend"].update(granularities=[2, 3], n_init=1, epochs=1, autoencoder_samples=512)
     params["fend"]["autoencoder_train"] = {"max_steps": 1, "batch_size": 256}
     params["beyond"]["folds"] = ["univ"]  # Table IV's stages and the router diagnostics
+    params["beyond"]["weighted"]["betas"] = [0.0, 3.0]
     (root / "params.yaml").write_text(yaml.safe_dump(params))
     result = check(execute([DVC, "repro"], root, env, timeout=900))
     return {**reproduced, "params": params, "stdout": result.stdout}

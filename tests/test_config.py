@@ -109,6 +109,8 @@ def test_a_config_error_is_an_input_error() -> None:
         ({"fend": {"granularities": [20, 1]}}, "fend.granularities"),
         ({"folds": ["eth"], "beyond": {"folds": ["univ"]}}, "beyond.folds"),  # not a run fold
         ({"beyond": {"weighted": {"betas": [-1.0]}}}, "beyond.weighted.betas"),
+        ({"beyond": {"weighted": {"top_percents": [0.0]}}}, "beyond.weighted.top_percents"),
+        ({"beyond": {"weighted": {"form": "hard"}}}, "beyond.weighted.form"),
         ({"beyond": {"soft_router": {"temperatures_m": [0]}}}, "beyond.soft_router.temperatures_m"),
         ({"beyond": {"ensemble": {"iterations": 0}}}, "beyond.ensemble.iterations"),
         ({"fend": {"autoencoder_train": {"max_steps": 0}}}, "fend.autoencoder_train.max_steps"),

@@ -63,9 +63,9 @@ def test_a_declared_entry_of_a_mapping_is_all_of_it_that_is_seen(params_file: Pa
 
 
 def test_flat_names_every_declared_leaf(params_file: Path) -> None:
-    declared = _declared(params_file, "seed", "train.lr", "beyond.weighted")
-    flat = stage_params("weighted@univ", params_file, declared).flat()
-    assert flat == {"seed": 0, "train.lr": 0.001, "beyond.weighted.betas": [1.0, 3.0]}
+    declared = _declared(params_file, "seed", "train.lr", "beyond.ensemble")
+    flat = stage_params("ensemble@univ", params_file, declared).flat()
+    assert flat == {"seed": 0, "train.lr": 0.001, "beyond.ensemble.iterations": 10}
 
 
 def test_a_declared_section_is_validated_an_undeclared_one_is_not_read(params_file: Path) -> None:

@@ -272,7 +272,7 @@ def test_beyond_stages_through_dvc(amend_run: dict) -> None:
     ):
         assert teacher["train"].shape == (len(train["frame"]), 20, 12, 2)
     choices = {
-        "weighted": ("chosen_beta", params["beyond"]["weighted"]["betas"]),
+        "weighted": ("chosen", params["beyond"]["weighted"]["betas"]),
         "soft_router": ("chosen_tau_m", params["beyond"]["soft_router"]["temperatures_m"]),
     }
     for name, (key, candidates) in choices.items():

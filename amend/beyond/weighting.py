@@ -1,18 +1,24 @@
 """Table IV a: difficulty-aware backbone training, per-sample loss weights from the Kalman
-difficulty of the training sample (a quantity of the training split, never of val/test)."""
+difficulty of the training sample (a quantity of the training split, never of val/test),
+or from the model's own current error (the focal form)."""
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING
 
 import torch
 from torch import nn
 
 from amend.data.batches import Batch
-from amend.models.registry import build_backbone
+from amend.models.ewta import EWTA
+from amend.models.registry import backbone_settings, build_backbone
 from amend.train import FitResult, fit, trajectory_validation
 
 if TYPE_CHECKING:
+    from amend.config.backbone import BackboneConfig
+    from amend.config.backbones import BackboneSettings
+    from amend.config.beyond import WeightedConfig
     from amend.config.stage import StageParams
 
 
@@ -30,13 +36,51 @@ def difficulty_weights(difficulty: torch.Tensor, beta: float) -> torch.Tensor:
     return 1.0 + beta * difficulty_percentile(difficulty)
 
 
-def train_weighted(
-    train: Batch, val: Batch, params: StageParams, beta: float, **fit_options
-) -> tuple[nn.Module, FitResult]:
-    """The backbone of ``params`` trained as ``pretrain`` trains it, with the loss weights
-    of ``beta``; the model holds the best validation epoch's weights."""
-    torch.manual_seed(params.seed)  # the same initial weights for every β
+def top_weights(difficulty: torch.Tensor, percent: float, boost: float) -> torch.Tensor:
+    """(N,) loss weights 1 + ``boost`` on the hardest ``percent`` % of samples (at least
+    one; ranked as ``difficulty_percentile``), 1 elsewhere."""
+    n = len(difficulty)
+    hardest = max(math.ceil(n * percent / 100), 1)
+    weights = torch.ones(n)
+    weights[torch.sort(difficulty, stable=True).indices[n - hardest :]] += boost
+    return weights
+
+
+class Focal(EWTA):
+    """EWTA whose per-sample loss is scaled by (loss / the batch's mean loss)^γ, the factor
+    detached: the samples the model now gets most wrong weigh most (γ = 0 is EWTA). Its
+    weights are an EWTA's: the checkpoint loads as the backbone."""
+
+    def __init__(self, cfg: BackboneConfig, settings: BackboneSettings, gamma: float):
+        super().__init__(cfg, settings)
+        self.gamma = gamma
+
+    def loss(self, batch: Batch, n: int) -> torch.Tensor:
+        loss = super().loss(batch, n)  # (B,)
+        return loss * (loss / loss.mean()).detach() ** self.gamma
+
+
+def weighted_model(
+    params: StageParams, cfg: WeightedConfig, value: float, train: Batch
+) -> tuple[nn.Module, torch.Tensor | None]:
+    """(model, per-sample training weights or None) of form ``cfg.form`` at grid ``value``."""
+    if cfg.form == "focal":
+        settings = backbone_settings("ewta", params.backbones["ewta"])
+        return Focal(params.backbone, settings, value), None
     model = build_backbone(params.backbone, params.backbones[params.backbone.name])
+    if cfg.form == "top":
+        return model, top_weights(train.difficulty, value, cfg.boost)
+    return model, difficulty_weights(train.difficulty, value)
+
+
+def train_weighted(
+    train: Batch, val: Batch, params: StageParams, value: float, **fit_options
+) -> tuple[nn.Module, FitResult]:
+    """The backbone of ``params`` trained as ``pretrain`` trains it, in the weighted form of
+    ``beyond.weighted`` at grid ``value``; the model holds the best validation epoch's
+    weights."""
+    torch.manual_seed(params.seed)  # the same initial weights for every value
+    model, weights = weighted_model(params, params.beyond.weighted, value, train)
     result = fit(
         model,
         train,
@@ -45,7 +89,7 @@ def train_weighted(
         seed=params.seed,
         n_start=model.n_start,
         augment_deg=params.data.augment_rotation_deg,
-        weights=difficulty_weights(train.difficulty, beta),
+        weights=weights,
         **fit_options,
     )
     model.load_state_dict(result.state_dict)

@@ -3,22 +3,48 @@ diagnostics (docs/beyond.md)."""
 
 from __future__ import annotations
 
+from typing import Literal
+
 from pydantic import Field, model_validator
 
 from amend.config.core import Fold, Section
 
 
 class WeightedConfig(Section):
-    """Table IV a: EWTA trained with per-sample loss weights 1 + β × the training sample's
-    Kalman-difficulty percentile (0 easiest, 1 hardest); β chosen on validation."""
+    """Table IV a: EWTA trained with per-sample loss weights of one ``form``, its grid's
+    value chosen on validation (0, where a grid has it, is plain EWTA with the same seed):
 
-    betas: list[float] = Field(default_factory=lambda: [1.0, 3.0], min_length=1)
+    - percentile: 1 + β × the training sample's Kalman-difficulty percentile (``betas``);
+    - top: 1 + ``boost`` on the hardest q % of the training split by Kalman difficulty
+      (``top_percents``);
+    - focal: the model's own current error, each sample's EWTA loss × (its loss / the
+      batch's mean)^γ, the factor detached (``gammas``): online hard-example mining.
+    """
+
+    form: Literal["percentile", "top", "focal"] = "percentile"
+    betas: list[float] = Field(default_factory=lambda: [0.0, 1.0, 3.0, 10.0, 30.0], min_length=1)
+    top_percents: list[float] = Field(
+        default_factory=lambda: [1.0, 3.0, 5.0, 10.0, 20.0], min_length=1
+    )
+    boost: float = Field(3.0, ge=0)
+    gammas: list[float] = Field(default_factory=lambda: [0.0, 0.5, 1.0, 2.0], min_length=1)
 
     @model_validator(mode="after")
-    def _non_negative(self) -> WeightedConfig:
-        if min(self.betas) < 0:
-            raise ValueError(f"beyond.weighted.betas: each must be >= 0, got {self.betas}")
+    def _ranges(self) -> WeightedConfig:
+        for key, low in (("betas", 0), ("gammas", 0)):
+            if min(getattr(self, key)) < low:
+                raise ValueError(
+                    f"beyond.weighted.{key}: each must be >= 0, got {getattr(self, key)}"
+                )
+        if not all(0 < q <= 100 for q in self.top_percents):
+            raise ValueError(
+                f"beyond.weighted.top_percents: each in (0, 100], got {self.top_percents}"
+            )
         return self
+
+    def grid(self) -> list[float]:
+        """The values the stage trains one model for: the grid of ``form``."""
+        return {"percentile": self.betas, "top": self.top_percents, "focal": self.gammas}[self.form]
 
 
 class EnsembleConfig(Section):

@@ -2,8 +2,11 @@ import pytest
 import torch
 
 from amend.beyond.select import best, tail_score
-from amend.beyond.weighting import difficulty_percentile, difficulty_weights
+from amend.beyond.weighting import Focal, difficulty_percentile, difficulty_weights, top_weights
+from amend.config.backbone import BackboneConfig
 from amend.metrics import tail_indices
+from amend.models.ewta import EWTA
+from amend.models.registry import backbone_settings
 
 
 def test_the_hardest_sample_weighs_one_plus_beta_the_easiest_one():
@@ -25,3 +28,24 @@ def test_the_choice_is_the_lowest_validation_tail_score_first_listed_on_ties():
     ade[95:], fde[95:] = 1.0, 2.0  # the Top 5 %: the 5 hardest samples
     assert tail_score(ade, fde, difficulty) == pytest.approx(3.0)
     assert best({1.0: 0.5, 3.0: 0.4, 5.0: 0.4}) == 3.0
+
+
+def test_the_top_form_boosts_the_hardest_percent_and_at_least_one():
+    difficulty = torch.tensor([5.0, 1.0, 9.0, 3.0, 7.0, 2.0, 8.0, 4.0, 6.0, 0.0])
+    assert top_weights(difficulty, 20.0, 3.0).tolist() == [1, 1, 4, 1, 1, 1, 4, 1, 1, 1]
+    assert top_weights(difficulty, 1.0, 3.0).tolist() == [1, 1, 4, 1, 1, 1, 1, 1, 1, 1]
+    assert top_weights(difficulty, 20.0, 0.0).tolist() == [1.0] * 10  # no boost: plain EWTA
+
+
+def test_the_focal_form_weighs_each_sample_by_its_own_loss_share(hotel):
+    torch.manual_seed(0)
+    focal = Focal(BackboneConfig(), backbone_settings("ewta"), gamma=1.0).eval()  # no dropout
+    batch = hotel.select(slice(0, 32))
+    plain = EWTA.loss(focal, batch, 20)
+    loss = focal.loss(batch, 20)
+    assert torch.allclose(loss, plain * plain / plain.mean())  # (loss / mean)^1 × loss
+    focal.gamma = 0.0
+    assert torch.equal(focal.loss(batch, 20), plain)  # γ = 0 is EWTA
+    focal.gamma = 2.0
+    focal.loss(batch, 20).mean().backward()  # the factor is detached: EWTA's gradient, scaled
+    assert all(p.grad is None or torch.isfinite(p.grad).all() for p in focal.parameters())
