@@ -718,20 +718,22 @@ stages:
         - metrics/folds/${item}/ensemble.json:
             cache: false
 
-  distill:
+  seed-ensemble:
     foreach: ${beyond.folds}
     do:
       cmd: >-
-        python -m stages.distill --fold ${item} --data data/folds/${item}
-        --teacher models/ensemble/${item}.npz --model models/distill/${item}.pt
-        --metrics metrics/folds/${item}/distilled.json
-        --errors metrics/folds/${item}/distilled.npz --plots plots/distill/${item}.csv
+        python -m stages.seed_ensemble --fold ${item} --data data/folds/${item}
+        --pretrained models/pretrain/${item}.pt --models models/seed_ensemble/${item}
+        --teacher models/seed_ensemble/${item}.npz
+        --metrics metrics/folds/${item}/seed_ensemble.json
+        --errors metrics/folds/${item}/seed_ensemble.npz --plots plots/seed_ensemble/${item}
       deps:
         - data/folds/${item}
-        - models/ensemble/${item}.npz
+        - models/pretrain/${item}.pt
         - amend/__init__.py
         - amend/beyond/__init__.py
         - amend/beyond/ensemble.py
+        - amend/beyond/weighting.py
         - amend/config/__init__.py
         - amend/config/backbone.py
         - amend/config/backbones.py
@@ -750,33 +752,100 @@ stages:
         - amend/metrics.py
         - amend/models/__init__.py
         - amend/models/encoder.py
-        - amend/models/ewta.py
         - amend/models/registry.py
-        - amend/pipeline.py
         - amend/tracking.py
         - amend/train.py
         - stages/__init__.py
         - stages/common.py
-        - stages/distill.py
+        - stages/seed_ensemble.py
+        - amend/models/${backbone.name}.py
       params:
         - seed
         - data.augment_rotation_deg
         - backbone
-        - backbones.ewta
+        - backbones.${backbone.name}
         - train
-        - beyond.distill
+        - beyond.ensemble.iterations
+        - beyond.seed_ensemble
       outs:
-        - models/distill/${item}.pt
-        - metrics/folds/${item}/distilled.npz:
+        - models/seed_ensemble/${item}
+        - models/seed_ensemble/${item}.npz
+        - metrics/folds/${item}/seed_ensemble.npz:
             cache: false
       metrics:
-        - metrics/folds/${item}/distilled.json:
+        - metrics/folds/${item}/seed_ensemble.json:
             cache: false
       plots:
-        - plots/distill/${item}.csv:
+        - plots/seed_ensemble/${item}:
             cache: false
-            x: epoch
-            y: val_fde
+
+  distill:
+    matrix:
+      fold: ${beyond.folds}
+      student: ${beyond.distill.students}
+    cmd: >-
+      python -m stages.distill --fold ${item.fold} --method ${item.student}
+      --data data/folds/${item.fold} --ensemble models/ensemble/${item.fold}.npz
+      --seeds models/seed_ensemble/${item.fold}.npz --choice metrics/beyond/${item.fold}/weighted.json
+      --model models/distill/${item.fold}/${item.student}.pt
+      --metrics metrics/folds/${item.fold}/distilled_${item.student}.json
+      --errors metrics/folds/${item.fold}/distilled_${item.student}.npz
+      --plots plots/distill/${item.fold}/${item.student}.csv
+    deps:
+      - data/folds/${item.fold}
+      - models/ensemble/${item.fold}.npz
+      - models/seed_ensemble/${item.fold}.npz
+      - metrics/beyond/${item.fold}/weighted.json
+      - amend/__init__.py
+      - amend/beyond/__init__.py
+      - amend/beyond/ensemble.py
+      - amend/beyond/weighting.py
+      - amend/config/__init__.py
+      - amend/config/backbone.py
+      - amend/config/backbones.py
+      - amend/config/beyond.py
+      - amend/config/core.py
+      - amend/config/data.py
+      - amend/config/stage.py
+      - amend/config/tracking.py
+      - amend/config/train.py
+      - amend/data/__init__.py
+      - amend/data/batches.py
+      - amend/errors.py
+      - amend/io.py
+      - amend/kernels.py
+      - amend/losses.py
+      - amend/metrics.py
+      - amend/models/__init__.py
+      - amend/models/encoder.py
+      - amend/models/ewta.py
+      - amend/models/registry.py
+      - amend/pipeline.py
+      - amend/tracking.py
+      - amend/train.py
+      - stages/__init__.py
+      - stages/common.py
+      - stages/distill.py
+    params:
+      - seed
+      - data.augment_rotation_deg
+      - backbone
+      - backbones.ewta
+      - train
+      - beyond.weighted
+      - beyond.distill.weight
+    outs:
+      - models/distill/${item.fold}/${item.student}.pt
+      - metrics/folds/${item.fold}/distilled_${item.student}.npz:
+          cache: false
+    metrics:
+      - metrics/folds/${item.fold}/distilled_${item.student}.json:
+          cache: false
+    plots:
+      - plots/distill/${item.fold}/${item.student}.csv:
+          cache: false
+          x: epoch
+          y: val_fde
 
   soft-router:
     foreach: ${beyond.folds}

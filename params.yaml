@@ -96,7 +96,12 @@ beyond:  # Table IV and the router diagnostics (docs/beyond.md): off until folds
     boost: 3.0
     gammas: [0.0, 0.5, 1.0, 2.0]  # focal: EWTA loss x (loss / batch mean)^gamma, detached
   ensemble: {iterations: 10}  # b. the C experts' C x 20 hypotheses -> 20 by K-means on endpoints
-  distill: {weight: 1.0}  # c. one backbone: EWTA loss + weight x coverage of the ensemble's 20
+  seed_ensemble: {members: 3}  # the backbone of seeds seed, seed + 1, ... pooled, reduced to 20
+  distill:  # c. one EWTA: its loss + weight x coverage of a teacher's 20 hypotheses, per student
+    weight: 1.0
+    # ensemble: the experts' ensemble teaches | seed_ensemble: the seed ensemble teaches |
+    # weighted: the experts' ensemble teaches a student under the weights weighted chose
+    students: [ensemble, seed_ensemble, weighted]
   soft_router: {temperatures_m: [0.1, 0.5]}  # d. targets softmax(-minFDE / tau); tau chosen on val
 
 tracking:

@@ -8,7 +8,8 @@ a forward pass does not depend on them. AMEND = router + the selected expert per
 (samples grouped by expert); the ensemble runs all C experts on every sample, and Table
 IV's ensemble then reduces their C × 20 hypotheses to 20 (K-means on the endpoints).
 ``--out`` writes Table IV's samples/s at the first C: the weighted and distilled
-backbones are EWTA networks (its figure), the soft-target router routes as AMEND does.
+backbones are EWTA networks (its figure), the soft-target router routes as AMEND does, and
+the seed ensemble is C EWTA networks reduced as the experts' are (give C = its members).
 """
 
 from __future__ import annotations
@@ -87,8 +88,10 @@ def main() -> None:
             print(f"{name} | {value:.0f}")
         if not costs:
             amend_speed, _, reduced_speed = figures.values()
-            costs = {"ewta": plain, "weighted": plain, "distilled": plain}
+            students = ("distilled_ensemble", "distilled_seed_ensemble", "distilled_weighted")
+            costs = {"ewta": plain, "weighted": plain} | dict.fromkeys(students, plain)
             costs |= {"amend": amend_speed, "soft_router": amend_speed, "ensemble": reduced_speed}
+            costs["seed_ensemble"] = reduced_speed  # C EWTA networks, reduced alike
     if args.out is not None:
         write_json(args.out, {"data": str(args.data), "threads": args.threads, **costs})
 

@@ -114,6 +114,7 @@ def amend_run(reproduced: dict) -> dict:
     params["fend"]["autoencoder_train"] = {"max_steps": 1, "batch_size": 256}
     params["beyond"]["folds"] = ["univ"]  # Table IV's stages and the router diagnostics
     params["beyond"]["weighted"]["betas"] = [0.0, 3.0]
+    params["beyond"]["seed_ensemble"]["members"] = 2
     (root / "params.yaml").write_text(yaml.safe_dump(params))
     result = check(execute([DVC, "repro"], root, env, timeout=900))
     return {**reproduced, "params": params, "stdout": result.stdout}

@@ -103,6 +103,7 @@ def test_invalid_params_stop_the_stage_before_any_output(reproduced: dict) -> No
     assert "up to date" in status.stdout
 
 
+STUDENTS = ("ensemble", "seed_ensemble", "weighted")
 AMEND_STAGES = ("pretrain", "cluster", "experts", "rank", "router", "evaluate")
 C_READERS = ("ensemble", "soft-router", "diagnose")
 
@@ -246,8 +247,9 @@ def test_amend_stages_through_dvc(amend_run: dict) -> None:
     assert (root / "reports/fig2_radar_legacy.png").stat().st_size > 0
 
 
-BEYOND_METHODS = {"weighted": "weighted", "ensemble": "ensemble", "distill": "distilled"}
-BEYOND_METHODS["soft-router"] = "soft_router"
+BEYOND_METHODS = {"weighted": "weighted", "ensemble": "ensemble", "soft-router": "soft_router"}
+BEYOND_METHODS["seed-ensemble"] = "seed_ensemble"
+BEYOND_METHODS |= {f"distill@univ-{s}": f"distilled_{s}" for s in STUDENTS}
 
 
 @pytest.mark.slow
@@ -260,7 +262,8 @@ def test_beyond_stages_through_dvc(amend_run: dict) -> None:
     ewta = json.loads((root / "metrics/folds/univ/ewta.json").read_text())
     _, ewta_errors = load_errors(root / "metrics/folds/univ/ewta.npz")
     for stage, method in BEYOND_METHODS.items():
-        assert f"Running stage '{stage}@univ'" in amend_run["stdout"], stage
+        name = stage if "@" in stage else f"{stage}@univ"
+        assert f"Running stage '{name}'" in amend_run["stdout"], stage
         fold = json.loads((root / f"metrics/folds/univ/{method}.json").read_text())
         assert set(fold) == {"n_test", method} and fold["n_test"] == ewta["n_test"]
         difficulty, errors = load_errors(root / f"metrics/folds/univ/{method}.npz")
@@ -271,6 +274,10 @@ def test_beyond_stages_through_dvc(amend_run: dict) -> None:
         np.load(root / "data/folds/univ/train.npz") as train,
     ):
         assert teacher["train"].shape == (len(train["frame"]), 20, 12, 2)
+        with np.load(root / "models/seed_ensemble/univ.npz") as seeds:
+            assert seeds["train"].shape == teacher["train"].shape
+    members = params["beyond"]["seed_ensemble"]["members"]
+    assert len(list((root / "models/seed_ensemble/univ").glob("seed*.pt"))) == members - 1
     choices = {
         "weighted": ("chosen", params["beyond"]["weighted"]["betas"]),
         "soft_router": ("chosen_tau_m", params["beyond"]["soft_router"]["temperatures_m"]),

@@ -68,29 +68,47 @@ def weighted_model(
         settings = backbone_settings("ewta", params.backbones["ewta"])
         return Focal(params.backbone, settings, value), None
     model = build_backbone(params.backbone, params.backbones[params.backbone.name])
+    return model, loss_weights(train.difficulty, cfg, value)
+
+
+def loss_weights(difficulty: torch.Tensor, cfg: WeightedConfig, value: float) -> torch.Tensor:
+    """(N,) per-sample loss weights of form ``cfg.form`` (percentile or top) at ``value``."""
     if cfg.form == "top":
-        return model, top_weights(train.difficulty, value, cfg.boost)
-    return model, difficulty_weights(train.difficulty, value)
+        return top_weights(difficulty, value, cfg.boost)
+    return difficulty_weights(difficulty, value)
 
 
-def train_weighted(
-    train: Batch, val: Batch, params: StageParams, value: float, **fit_options
-) -> tuple[nn.Module, FitResult]:
-    """The backbone of ``params`` trained as ``pretrain`` trains it, in the weighted form of
-    ``beyond.weighted`` at grid ``value``; the model holds the best validation epoch's
-    weights."""
-    torch.manual_seed(params.seed)  # the same initial weights for every value
-    model, weights = weighted_model(params, params.beyond.weighted, value, train)
+def fit_backbone(
+    model: nn.Module,
+    train: Batch,
+    val: Batch,
+    params: StageParams,
+    seed: int,
+    weights: torch.Tensor | None = None,
+    **fit_options,
+) -> FitResult:
+    """``model`` trained from ``seed`` as ``pretrain`` trains the backbone (with per-sample
+    loss ``weights`` if given); the model holds the best validation epoch's weights."""
     result = fit(
         model,
         train,
         params.train,
         validate=trajectory_validation(val, params.train.eval_batch_size),
-        seed=params.seed,
+        seed=seed,
         n_start=model.n_start,
         augment_deg=params.data.augment_rotation_deg,
         weights=weights,
         **fit_options,
     )
     model.load_state_dict(result.state_dict)
-    return model, result
+    return result
+
+
+def train_weighted(
+    train: Batch, val: Batch, params: StageParams, value: float, **fit_options
+) -> tuple[nn.Module, FitResult]:
+    """The backbone of ``params`` in the weighted form of ``beyond.weighted`` at grid
+    ``value``, trained by ``fit_backbone`` from the run's seed."""
+    torch.manual_seed(params.seed)  # the same initial weights for every value
+    model, weights = weighted_model(params, params.beyond.weighted, value, train)
+    return model, fit_backbone(model, train, val, params, params.seed, weights, **fit_options)

@@ -54,11 +54,28 @@ class EnsembleConfig(Section):
     iterations: int = Field(10, ge=1)
 
 
+class SeedEnsembleConfig(Section):
+    """Table IV's seed ensemble: the backbone of ``members`` seeds (the run's seed, then the
+    next ones), their pooled hypotheses reduced to K as the experts' are: AMEND's oracle
+    without routing, and a teacher of ``distill``."""
+
+    members: int = Field(3, ge=2)
+
+
+Student = Literal["ensemble", "seed_ensemble", "weighted"]
+
+
 class DistillConfig(Section):
     """Table IV c: one backbone trained from scratch, as the backbone is, on EWTA's loss
-    plus ``weight`` × its coverage of the ensemble's K hypotheses."""
+    plus ``weight`` × its coverage of a teacher's K hypotheses; one student per entry of
+    ``students``: ``ensemble`` (the experts' ensemble teaches), ``seed_ensemble`` (the seed
+    ensemble teaches), ``weighted`` (the experts' ensemble teaches a student trained with
+    the loss weights ``weighted`` chose on validation)."""
 
     weight: float = Field(1.0, ge=0)
+    students: list[Student] = Field(
+        default_factory=lambda: ["ensemble", "seed_ensemble", "weighted"], min_length=1
+    )
 
 
 class SoftRouterConfig(Section):
@@ -83,6 +100,7 @@ class BeyondConfig(Section):
     folds: list[Fold] = []
     weighted: WeightedConfig = WeightedConfig()
     ensemble: EnsembleConfig = EnsembleConfig()
+    seed_ensemble: SeedEnsembleConfig = SeedEnsembleConfig()
     distill: DistillConfig = DistillConfig()
     soft_router: SoftRouterConfig = SoftRouterConfig()
 

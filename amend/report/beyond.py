@@ -15,7 +15,10 @@ from amend.report.common import Names, number, render
 from amend.report.intervals import BOOTSTRAP_RESAMPLES
 from amend.report.run import merge_errors
 
-TABLE4_METHODS = ("ewta", "amend", "weighted", "ensemble", "distilled", "soft_router")
+TABLE4_METHODS = (
+    "ewta", "amend", "weighted", "ensemble", "seed_ensemble", "distilled", "distilled_ensemble",
+    "distilled_seed_ensemble", "distilled_weighted", "soft_router",
+)  # fmt: skip
 TABLE4_ROWS = ("top1", "top3", "top5", "all")
 TAIL_ROWS = ("top1", "top3", "top5")
 LEARNERS = ("logistic", "boosting", "majority")

@@ -20,6 +20,10 @@ OTHER_NAMES = {  # the rows that are no backbone (a backbone's is its label in p
     "weighted": "EWTA, difficulty-weighted loss (IV a)",
     "ensemble": "C experts' ensemble, reduced to 20 (IV b)",
     "distilled": "EWTA distilled from the ensemble (IV c)",
+    "seed_ensemble": "3 EWTA seeds' ensemble, reduced to 20",
+    "distilled_ensemble": "EWTA distilled from the experts' ensemble (IV c)",
+    "distilled_seed_ensemble": "EWTA distilled from the seed ensemble (IV c)",
+    "distilled_weighted": "weighted EWTA distilled from the experts' ensemble (IV c)",
     "soft_router": "AMEND, soft-target router (IV d)",
 }
 
