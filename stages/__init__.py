@@ -1,1 +1,5 @@
-"""One thin script per DVC stage; run as ``python -m stages.<name>`` from the project root."""
+"""One thin script per DVC stage (``python -m stages.<name>``). Importing this package
+imports ``amend`` first, which pins torch's CPU kernels (amend/kernels.py) before a
+script's own imports load torch."""
+
+import amend  # noqa: F401

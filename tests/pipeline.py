@@ -17,6 +17,8 @@ os.environ.setdefault("MLFLOW_DISABLE_TELEMETRY", "true")
 
 from mlflow.tracking import MlflowClient  # noqa: E402
 
+from amend.kernels import PINNED  # noqa: E402
+
 VENV_BIN = Path(sys.executable).parent
 DVC = str(VENV_BIN / "dvc")
 COPIED = ["amend", "stages", "dvc.yaml", "params.yaml", ".dvcignore", ".gitignore"]
@@ -60,10 +62,10 @@ def project(tmp_path_factory: pytest.TempPathFactory, repo: Path, mirror: Path) 
     root = tmp_path_factory.mktemp("pipeline")
     copy = root / "project"
     copy_project(repo, copy)
-    env = {
+    env = {  # as from a shell: without the kernel pins this test process set (amend.kernels)
         key: value
         for key, value in os.environ.items()
-        if not key.startswith(("DVC_", "MLFLOW_", "AMEND_"))
+        if not key.startswith(("DVC_", "MLFLOW_", "AMEND_")) and key not in PINNED
     }
     env.update(
         PATH=f"{VENV_BIN}{os.pathsep}{os.environ.get('PATH', '')}",

@@ -61,3 +61,26 @@ def test_the_machine_names_the_cpu_and_the_kernels() -> None:
     machine = kernels.machine()
     assert machine["kernels"] == kernels.setting()
     assert machine["cpu"] and machine["torch"]
+
+
+REPO = Path(__file__).resolve().parents[1]
+TORCH_FIRST = sorted(
+    p.stem for p in (REPO / "stages").glob("*.py") if "\nimport torch\n" in p.read_text()
+)
+
+
+@pytest.mark.skipif(not kernels.has_avx2(), reason="this CPU has no AVX2: nothing is pinned")
+@pytest.mark.parametrize("script", TORCH_FIRST)
+def test_a_stage_that_imports_torch_itself_runs_pinned_from_a_shell(script: str) -> None:
+    """``python -m stages.<script>`` imports the package ``stages`` first, which imports
+    amend: the pin holds although the script's own first import is torch."""
+    code = (
+        f"import runpy, sys; sys.argv = ['{script}', '--help']; "
+        f"runpy.run_module('stages.{script}', run_name='__main__')"
+    )
+    result = subprocess.run(
+        [sys.executable, "-c", code], cwd=REPO, capture_output=True, text=True,
+        env={k: v for k, v in os.environ.items() if k not in kernels.PINNED},
+    )  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    assert "usage:" in result.stdout

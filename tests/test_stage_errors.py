@@ -14,6 +14,7 @@ import yaml
 from dvc.repo import Repo
 
 from amend.data.raw import split_files
+from amend.kernels import PINNED
 
 PYTHON = sys.executable
 IGNORED = shutil.ignore_patterns("__pycache__", "*.pyc")
@@ -33,6 +34,7 @@ def project(tmp_path: Path, repo: Path) -> Path:
 
 def _run(project: Path, *args: str) -> subprocess.CompletedProcess:
     env = {k: v for k, v in os.environ.items() if not k.startswith(("DVC_", "MLFLOW_", "AMEND_"))}
+    env = {k: v for k, v in env.items() if k not in PINNED}  # as from a shell
     env.update(
         MLFLOW_TRACKING_URI=f"sqlite:///{project.parent / 'mlflow.db'}",
         MLFLOW_DISABLE_TELEMETRY="true",

@@ -14,6 +14,8 @@ from pathlib import Path
 import pytest
 from dvc.repo import Repo
 
+from amend.kernels import PINNED
+
 IGNORED = shutil.ignore_patterns("__pycache__", "*.pyc")
 ABOVE_X86_V2 = "X86_V3 X86_V4 AVX512_ICL AVX512_SPR"  # numpy 2.4's dispatch targets
 
@@ -31,6 +33,7 @@ def project(tmp_path: Path, repo: Path) -> Path:
 
 def _digests(project: Path, mirror: Path, out: str, **env: str) -> dict[str, str]:
     clean = {k: v for k, v in os.environ.items() if not k.startswith(("DVC_", "MLFLOW_", "NPY_"))}
+    clean = {k: v for k, v in clean.items() if k not in PINNED}  # as from a shell
     clean.update(MLFLOW_TRACKING_URI=f"sqlite:///{project / 'mlflow.db'}", **env)
     args = ["--fold", "hotel", "--raw", str(mirror), "--out", out]
     result = subprocess.run(
