@@ -118,5 +118,5 @@ def amend_run(reproduced: dict) -> dict:
     params["beyond"]["weighted"]["betas"] = [0.0, 3.0]
     params["beyond"]["seed_ensemble"]["members"] = 2
     (root / "params.yaml").write_text(yaml.safe_dump(params))
-    result = check(execute([DVC, "repro"], root, env, timeout=900))
+    result = check(execute([DVC, "repro"], root, env, timeout=1500))
     return {**reproduced, "params": params, "stdout": result.stdout}

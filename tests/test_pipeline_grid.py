@@ -1,20 +1,29 @@
 """amend.grid on the reproduced tiny project (tests/pipeline.py; after test_pipeline.py,
 whose tests need the project as the DAG left it): the same grid on a Dask LocalCluster,
-with a worker killed mid-task, and on a real single-node SLURM; every stage logs to the
-one ``mlflow server`` the grid starts, every experiment comes back as a record."""
+with a worker killed mid-task, and on a real single-node SLURM, where a stranger gets into
+neither its scheduler nor its MLflow server; every stage logs to the one ``mlflow server``
+the grid starts, every experiment comes back as a record."""
 
 from __future__ import annotations
 
+import base64
+import configparser
 import os
+import re
 import signal
 import subprocess
 import sys
 import time
+import urllib.error
+import urllib.request
 from pathlib import Path
 
 import pytest
 import yaml
+from distributed import Client
+from distributed.security import Security
 
+from amend.grid.services import LOGIN, MLFLOW_USER
 from tests import slurm
 from tests.pipeline import DVC, check, execute, mlflow_runs, table_page
 
@@ -202,15 +211,101 @@ def slurm_conf(tmp_path_factory: pytest.TempPathFactory) -> Path:
         yield conf
 
 
+def _job_scripts(root: Path, env: dict) -> dict[str, str]:
+    """The batch script of each SLURM job queued or running, by job id."""
+    jobs = check(execute(["squeue", "-h", "-o", "%i"], root, env)).stdout.split()
+    return {
+        job: check(execute(["scontrol", "write", "batch_script", job, "-"], root, env)).stdout
+        for job in jobs
+    }
+
+
+def _written(root: Path, slurm_folder: Path) -> list[bytes]:
+    """Every file the finished grid left (logs, records, the MLflow store) but its login and
+    key files, which hold its secrets by design, and the SLURM daemons' logs."""
+    folders = [root / ".dvc/tmp/grid/slurm", root / "experiments", root / "mlruns"]
+    files = [p for folder in folders for p in folder.rglob("*") if p.is_file()]
+    files += [root / "mlflow.db", *slurm_folder.glob("*.log")]
+    return [
+        p.read_bytes()
+        for p in files
+        if p.name != LOGIN and not p.name.startswith(".dask-jobqueue.")
+    ]
+
+
+def _strangers_are_refused(
+    committed: dict, grid: subprocess.Popen, env: dict, slurm_folder: Path
+) -> dict:
+    """While the grid runs on SLURM: a Dask client without its certificate gets no
+    connection, an MLflow request without its password a 401. Returns the grid's secrets
+    (the password, the lines of the key) and what its jobs were given (their scripts, and
+    the files SLURM keeps of them while they run: scripts and environments)."""
+    root, out = committed["root"], committed["files"] / "slurm.out"
+    workdir = root / ".dvc/tmp/grid/slurm"
+    deadline = time.monotonic() + 300
+    while len(scripts := _job_scripts(root, env)) < 2 or "MLflow on " not in out.read_text():
+        assert grid.poll() is None and time.monotonic() < deadline, out.read_text()
+        time.sleep(0.5)
+    jobs = [
+        p.read_bytes()
+        for pattern in ("state/hash.*/job.*/*", "spool/job*/*")  # scripts, environments
+        for p in slurm_folder.glob(pattern)
+    ]
+    assert jobs
+    files = {
+        part: next(workdir.glob(f".dask-jobqueue.worker.{part}.*"))
+        for part in ("ca_file", "cert", "key")
+    }
+    assert workdir.stat().st_mode & 0o777 == 0o700
+    for path in (*files.values(), workdir / LOGIN):
+        assert path.stat().st_mode & 0o777 == 0o600, path
+    address = re.search(r"dask_worker (tls://\S+)", next(iter(scripts.values())))[1]
+    own = Security(
+        require_encryption=True,
+        tls_ca_file=str(files["ca_file"]),
+        tls_client_cert=str(files["cert"]),
+        tls_client_key=str(files["key"]),
+    )
+    with Client(address, security=own, timeout=30):
+        pass  # the grid's certificate gets in: the address is right
+    with pytest.raises(OSError, match="TLS certificate does not match"):
+        Client(address, security=Security.temporary(), timeout=10)  # a certificate of its own
+    with pytest.raises(OSError):
+        Client(address.replace("tls://", "tcp://"), timeout=10)  # none
+    uri = re.search(r"MLflow on (\S+): ", out.read_text())[1]
+    wrong = base64.b64encode(f"{MLFLOW_USER}:not-the-password".encode()).decode()
+    for headers in ({}, {"Authorization": f"Basic {wrong}"}):
+        for path in ("experiments/search", "experiments/delete"):  # a read, a write
+            request = urllib.request.Request(
+                f"{uri}/api/2.0/mlflow/{path}",
+                data=b"{}",
+                headers={"Content-Type": "application/json", **headers},
+            )
+            with pytest.raises(urllib.error.HTTPError) as refused:
+                urllib.request.urlopen(request, timeout=10)
+            assert refused.value.code == 401, path
+    login = configparser.ConfigParser()
+    login.read(workdir / LOGIN)
+    key = files["key"].read_text().splitlines()
+    return {
+        "secrets": [login["mlflow"]["admin_password"], *(k for k in key if "-----" not in k)],
+        "given": [text.encode() for text in scripts.values()] + jobs,
+    }
+
+
 @pytest.mark.slow
-def test_the_same_grid_runs_on_slurm(committed: dict, slurm_conf: Path) -> None:
+def test_the_same_grid_runs_on_slurm_for_the_grid_alone(committed: dict, slurm_conf: Path) -> None:
     env = {**committed["env"], "SLURM_CONF": str(slurm_conf)}
     grid = _start(committed, "slurm", "slurm", env)
+    probe = _strangers_are_refused(committed, grid, env, slurm_conf.parent)
     _check_grid(committed, "slurm", grid.wait(900))
-    jobs = list((committed["root"] / ".dvc/tmp/grid/slurm/slurm").glob("*.err"))
-    assert len(jobs) >= 2  # the workers ran as SLURM jobs
-    # the report reads both grids' records: a sweep table each
     root = committed["root"]
+    assert len(list((root / ".dvc/tmp/grid/slurm/slurm").glob("*.err"))) >= 2  # SLURM jobs
+    outputs = [p.read_bytes() for p in committed["files"].iterdir()]  # the grids' output
+    seen = probe["given"] + _written(root, slurm_conf.parent) + outputs
+    for secret in probe["secrets"]:
+        assert not [text for text in seen if secret.encode() in text]
+    # the report reads both grids' records: a sweep table each
     check(execute([DVC, "repro", "-s", "report"], root, committed["env"]))
     sweeps = table_page(root / "reports/sweeps.md")
     assert all(f"| {grid}-{name} |" in sweeps for grid in ("local", "slurm") for name in NAMES)

@@ -5,7 +5,8 @@
 
 The grid file is described in ``amend/grid/spec.py``; the flags override its ``local``
 and ``slurm`` sections. MLFLOW_TRACKING_URI names the tracking server every stage logs
-to; without it, ``mlflow server`` runs on the project's mlflow.db for the grid's time.
+to; without it, ``mlflow server`` runs on the project's mlflow.db for the grid's time,
+asking for a password made for the grid (docs/experiments.md: what others can reach).
 """
 
 from __future__ import annotations

@@ -10,6 +10,7 @@ cancels the rest and stops the cluster.
 from __future__ import annotations
 
 import copy
+import os
 import shutil
 import subprocess
 import sys
@@ -18,6 +19,7 @@ from collections.abc import Callable
 from contextlib import nullcontext
 from fnmatch import fnmatch
 from pathlib import Path
+from unittest import mock
 
 import yaml
 from tqdm import tqdm
@@ -25,7 +27,7 @@ from tqdm import tqdm
 from amend.config.params import parse_params
 from amend.errors import InputError
 from amend.export import EXPERIMENTS, export
-from amend.grid.services import RESOURCE, dask_cluster, mlflow_server
+from amend.grid.services import LOGIN, RESOURCE, dask_cluster, mlflow_server
 from amend.grid.spec import Grid, GridError, Task, expand, groups, shared_phases
 from amend.grid.task import SHARED_REFS, Workspace, run_task
 from amend.records import add_to_index
@@ -142,11 +144,13 @@ def run_grid(
         text=True,
         check=True,
     ).stdout.strip()
+    workdir.mkdir(parents=True, exist_ok=True)
+    workdir.chmod(0o700)  # its logs, the credential and the key: its owner's alone
     host = grid.slurm.host if cluster == "slurm" and grid.slurm.host else "127.0.0.1"
     server = (
-        nullcontext(tracking_uri)
+        nullcontext({"MLFLOW_TRACKING_URI": tracking_uri})
         if tracking_uri
-        else mlflow_server(root / "mlflow.db", root / "mlartifacts", workdir / "mlflow.log", host)
+        else mlflow_server(root / "mlflow.db", root / "mlartifacts", workdir, host)
     )
     results: list[dict] = []
     revs: dict[str, str] = {}  # shared task -> its commit
@@ -165,10 +169,16 @@ def run_grid(
             f"{result['seconds']:.0f} s"
         )
 
-    with server as uri, dask_cluster(cluster, grid, workdir / "slurm") as dask:
-        experiment_id(uri, load_params(root / "params.yaml").tracking.experiment, root)
-        space = Workspace(root, commit, Path(cache), workdir, {"MLFLOW_TRACKING_URI": uri})
-        with Client(dask) as client:
+    with server as tracking:
+        uri = tracking["MLFLOW_TRACKING_URI"]
+        if not tracking_uri:  # at once, where the output goes to a file too
+            print(f"MLflow on {uri}: its user and password in {workdir / LOGIN}", flush=True)
+        # MLflow's client reads the credential from os.environ: there for this call alone,
+        # before the cluster starts, so that no SLURM job inherits it
+        with mock.patch.dict(os.environ, tracking):
+            experiment_id(uri, load_params(root / "params.yaml").tracking.experiment, root)
+        space = Workspace(root, commit, Path(cache), workdir, tracking)
+        with dask_cluster(cluster, grid, workdir) as dask, Client(dask) as client:
 
             def submit(shared: bool) -> Callable:
                 return lambda task: client.submit(

@@ -1,8 +1,14 @@
-"""The grid's services: the Dask cluster its tasks run on, the MLflow server they log to."""
+"""The grid's services: the Dask cluster its tasks run on, the MLflow server they log to.
+
+Neither lets in anyone but the grid: the scheduler and its workers speak TLS and accept only
+the grid's certificate (mutual authentication), and the MLflow server asks every request
+for the password made for this grid (MLflow's basic-auth app).
+"""
 
 from __future__ import annotations
 
 import os
+import secrets
 import socket
 import subprocess
 import sys
@@ -11,16 +17,50 @@ import urllib.request
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from amend.grid.spec import Grid, GridError
 
+if TYPE_CHECKING:
+    from distributed.security import Security
+
 RESOURCE = {"experiment": 1}  # each worker runs one experiment at a time, whatever its cores
 SERVER_START_S = 120
+MLFLOW_USER = "amend-grid"
+LOGIN = "mlflow-auth.ini"  # in the grid's work folder: the server's settings, with the password
+AUTH = """\
+[mlflow]
+default_permission = NO_PERMISSIONS
+database_uri = sqlite:///{database}
+admin_username = {user}
+admin_password = {password}
+# one server process: a cached login is never stale, and spares a PBKDF2 hash per request
+auth_cache_ttl_seconds = 86400
+"""
+
+
+def security(grid: Grid, kind: str) -> Security:
+    """TLS for every connection of the cluster, both ends showing a certificate the other
+    checks: the site's files (``slurm.tls``), else one made now for this grid alone
+    (``Security.temporary``: a self-signed certificate, the only one it trusts)."""
+    from distributed.security import Security
+
+    tls = grid.slurm.tls if kind == "slurm" else None
+    if tls is None:
+        return Security.temporary()
+    files = {
+        f"tls_{role}_{part}": str(getattr(tls, part).resolve())
+        for role in ("client", "scheduler", "worker")
+        for part in ("cert", "key")
+    }
+    return Security(require_encryption=True, tls_ca_file=str(tls.ca_file.resolve()), **files)
 
 
 @contextmanager
-def dask_cluster(kind: str, grid: Grid, logs: Path) -> Iterator[object]:
-    """A ``distributed.LocalCluster`` (on loopback) or a ``dask_jobqueue.SLURMCluster``."""
+def dask_cluster(kind: str, grid: Grid, workdir: Path) -> Iterator[object]:
+    """A ``distributed.LocalCluster`` (on loopback) or a ``dask_jobqueue.SLURMCluster``
+    (job logs in ``workdir/slurm``), over TLS (``security``). The worker's copy of a
+    certificate made for the grid is written to ``workdir``, readable by its owner alone."""
     resources = ",".join(f"{k}={v}" for k, v in RESOURCE.items())
     if kind == "local":
         from distributed import LocalCluster
@@ -33,11 +73,15 @@ def dask_cluster(kind: str, grid: Grid, logs: Path) -> Iterator[object]:
             host="127.0.0.1",
             dashboard_address=None,
             resources=RESOURCE,
+            security=security(grid, kind),
         )
     elif kind == "slurm":
         from dask_jobqueue import SLURMCluster
 
         slurm = grid.slurm
+        options = {"dashboard_address": "127.0.0.1:0"}  # its status pages: plain HTTP, no login
+        if slurm.host:
+            options["host"] = slurm.host
         cluster = SLURMCluster(
             queue=slurm.partition,
             cores=slurm.cores,
@@ -46,9 +90,11 @@ def dask_cluster(kind: str, grid: Grid, logs: Path) -> Iterator[object]:
             walltime=slurm.walltime,
             job_extra_directives=slurm.extra,
             python=sys.executable,
-            log_directory=str(logs),
+            log_directory=str(workdir / "slurm"),
             worker_extra_args=["--resources", resources],
-            scheduler_options={"host": slurm.host} if slurm.host else {},
+            scheduler_options=options,
+            security=security(grid, kind),
+            shared_temp_directory=str(workdir),
         )
         cluster.scale(jobs=slurm.jobs)
     else:
@@ -65,11 +111,26 @@ def _free_port(host: str) -> int:
         return probe.getsockname()[1]
 
 
+def _owner_only(path: Path, text: str) -> None:
+    """``text`` in a new file ``path`` that only its owner can read or write."""
+    path.unlink(missing_ok=True)
+    with os.fdopen(os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600), "w") as out:
+        out.write(text)
+
+
 @contextmanager
-def mlflow_server(store: Path, artifacts: Path, log: Path, host: str) -> Iterator[str]:
-    """``mlflow server`` on ``store`` (sqlite) until the block ends; yields its URI."""
+def mlflow_server(store: Path, artifacts: Path, workdir: Path, host: str) -> Iterator[dict]:
+    """``mlflow server`` on ``store`` (sqlite) until the block ends, with MLflow's basic-auth
+    app and one user, whose password is made now and kept in ``workdir``'s
+    ``mlflow-auth.ini`` (owner-only). Yields the environment of its clients:
+    MLFLOW_TRACKING_URI and the user's MLFLOW_TRACKING_USERNAME / MLFLOW_TRACKING_PASSWORD."""
     port = _free_port(host)
     uri = f"http://{host}:{port}"
+    password = secrets.token_urlsafe(32)
+    config, database = workdir / LOGIN, workdir / "mlflow-auth.db"
+    log = workdir / "mlflow.log"
+    database.unlink(missing_ok=True)  # the admin is made on a new database only
+    _owner_only(config, AUTH.format(database=database, user=MLFLOW_USER, password=password))
     command = [
         sys.executable,
         "-m",
@@ -85,10 +146,17 @@ def mlflow_server(store: Path, artifacts: Path, log: Path, host: str) -> Iterato
         str(artifacts),
         "--workers",
         "1",
+        "--app-name",
+        "basic-auth",
     ]
-    log.parent.mkdir(parents=True, exist_ok=True)
-    # without its job runner: a dozen consumer processes that take the CPUs for a minute
-    env = {**os.environ, "MLFLOW_SERVER_ENABLE_JOB_EXECUTION": "false"}
+    # the file's user, not one that MLFLOW_AUTH_ADMIN_* of the caller's environment would name
+    env = {k: v for k, v in os.environ.items() if not k.startswith("MLFLOW_AUTH_")}
+    env |= {
+        "MLFLOW_AUTH_CONFIG_PATH": str(config),
+        "MLFLOW_FLASK_SERVER_SECRET_KEY": secrets.token_urlsafe(32),  # for its forms' CSRF
+        # without its job runner: a dozen consumer processes that take the CPUs for a minute
+        "MLFLOW_SERVER_ENABLE_JOB_EXECUTION": "false",
+    }
     with log.open("ab") as out:
         server = subprocess.Popen(command, stdout=out, stderr=subprocess.STDOUT, env=env)
     try:
@@ -97,7 +165,11 @@ def mlflow_server(store: Path, artifacts: Path, log: Path, host: str) -> Iterato
             if server.poll() is not None or time.monotonic() > deadline:
                 raise RuntimeError(f"mlflow server did not start on {uri}; its log: {log}")
             time.sleep(0.5)
-        yield uri
+        yield {
+            "MLFLOW_TRACKING_URI": uri,
+            "MLFLOW_TRACKING_USERNAME": MLFLOW_USER,
+            "MLFLOW_TRACKING_PASSWORD": password,
+        }
     finally:
         server.terminate()
         try:

@@ -15,7 +15,8 @@ shared: [fold-split, pretrain]  # stages computed first, once per distinct setup
 retries: 1                   # tries after a failure (a killed worker is not one)
 local: {workers: 2}
 slurm: {partition: cpu, jobs: 4, cores: 2, memory: 8GiB, walltime: "04:00:00",
-        extra: ["--account=me"]}
+        extra: ["--account=me"],
+        tls: {ca_file: ca.pem, cert: me.pem, key: me.key}}  # the site's; default: made per grid
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ from pathlib import Path
 from typing import Any
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+from pydantic import BaseModel, ConfigDict, Field, FilePath, ValidationError, field_validator
 
 from amend.errors import InputError
 
@@ -55,6 +56,22 @@ class Local(_Strict):
     memory: str = "0"  # per worker, Dask's memory_limit ("0": no limit)
 
 
+class Tls(_Strict):
+    """A site's certificate for the scheduler, the workers and the grid's client, on the
+    file system the nodes share; only certificates that ``ca_file`` signed are let in."""
+
+    ca_file: FilePath
+    cert: FilePath
+    key: FilePath
+
+    @field_validator("key")
+    @classmethod
+    def _owner_only(cls, key: Path) -> Path:
+        if key.stat().st_mode & 0o077:
+            raise ValueError(f"{key}: others may read or change it; chmod 600 it")
+        return key
+
+
 class Slurm(_Strict):
     partition: str | None = None
     jobs: int = Field(2, ge=1)  # SLURM jobs, one Dask worker each
@@ -63,6 +80,7 @@ class Slurm(_Strict):
     walltime: str = "04:00:00"
     extra: list[str] = []  # more #SBATCH lines, e.g. "--gres=gpu:1"
     host: str | None = None  # the address workers reach the scheduler at (None: Dask's)
+    tls: Tls | None = None  # None: a certificate made for each grid
 
 
 class Grid(_Strict):

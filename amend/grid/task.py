@@ -18,7 +18,7 @@ import subprocess
 import sys
 import time
 import uuid
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
 
@@ -40,7 +40,9 @@ class Workspace:
     baseline: str  # the commit every experiment starts from
     cache: Path  # the project's DVC cache
     workdir: Path  # clones and logs
-    env: dict[str, str]  # MLFLOW_TRACKING_URI and the like
+    # MLFLOW_TRACKING_URI and its credential: sent with each task over TLS, never shown (a
+    # worker logs the repr of a task that fails)
+    env: dict[str, str] = field(repr=False)
 
 
 def _git(cwd: Path, *args: str) -> str:
