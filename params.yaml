@@ -1,5 +1,6 @@
 # Every hyperparameter of the pipeline; change one with `dvc exp run -S key=value`.
-# Validated by amend/config.py: an unknown key or a value out of range stops the stage.
+# Validated by amend/config/<section>.py: an unknown key or a value out of range stops the
+# stage; a stage reads only the params its dvc.yaml entry lists.
 folds:
 - eth
 - hotel
