@@ -26,6 +26,7 @@ def test_the_spread_is_the_std_over_the_folds_seed_records(repo: Path) -> None:
             for n in names]  # fmt: skip
     assert spread["ewta"]["top1"] == pytest.approx(np.std(tops, ddof=1))
     assert "routing_accuracy" not in spread
+    assert "contrastive" not in spread  # the seed records hold one baseline run, copied
 
 
 def test_each_change_is_set_against_the_spread(tmp_path: Path, monkeypatch) -> None:
