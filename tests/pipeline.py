@@ -15,6 +15,7 @@ import yaml
 
 os.environ.setdefault("MLFLOW_DISABLE_TELEMETRY", "true")
 
+from dvc.repo import Repo  # noqa: E402
 from mlflow.tracking import MlflowClient  # noqa: E402
 
 from amend.kernels import PINNED  # noqa: E402
@@ -45,6 +46,30 @@ def copy_project(repo: Path, dest: Path) -> None:
             shutil.copy2(source, dest / name)
 
 
+def shell_environ() -> dict[str, str]:
+    """This process's environment as a stage run from a shell sees it: without the DVC,
+    MLflow, amend and numpy settings of the tests, and without the kernel pins that
+    importing amend set here (amend.kernels)."""
+    return {
+        key: value
+        for key, value in os.environ.items()
+        if not key.startswith(("DVC_", "MLFLOW_", "AMEND_", "NPY_")) and key not in PINNED
+    }
+
+
+@pytest.fixture
+def stage_project(tmp_path: Path, repo: Path) -> Path:
+    """The code, params.yaml and dvc.yaml in a temporary DVC project, to run stages from
+    (a stage reads the params that dvc.yaml declares)."""
+    copy = tmp_path / "project"
+    for package in ("amend", "stages"):
+        shutil.copytree(repo / package, copy / package, ignore=IGNORED)
+    for name in ("params.yaml", "dvc.yaml"):
+        shutil.copy2(repo / name, copy / name)
+    Repo.init(str(copy), no_scm=True)
+    return copy
+
+
 def execute(
     args: list[str], cwd: Path, env: dict[str, str], timeout: int = 300
 ) -> subprocess.CompletedProcess:
@@ -62,11 +87,7 @@ def project(tmp_path_factory: pytest.TempPathFactory, repo: Path, mirror: Path) 
     root = tmp_path_factory.mktemp("pipeline")
     copy = root / "project"
     copy_project(repo, copy)
-    env = {  # as from a shell: without the kernel pins this test process set (amend.kernels)
-        key: value
-        for key, value in os.environ.items()
-        if not key.startswith(("DVC_", "MLFLOW_", "AMEND_")) and key not in PINNED
-    }
+    env = shell_environ()
     env.update(
         PATH=f"{VENV_BIN}{os.pathsep}{os.environ.get('PATH', '')}",
         AMEND_DATA_MIRROR=str(mirror),

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 import subprocess
 import sys
 from pathlib import Path
@@ -10,15 +9,16 @@ from pathlib import Path
 import pytest
 
 from amend import kernels
+from tests.pipeline import shell_environ
 
 PROBE = "import amend, os, torch; print(torch.backends.cpu.get_cpu_capability(), os.environ.get('MKL_CBWR'))"  # noqa: E501
 
 
 def _python(code: str, **env: str) -> subprocess.CompletedProcess:
-    clean = {k: v for k, v in os.environ.items() if k not in kernels.PINNED and k != kernels.SWITCH}
     return subprocess.run(
-        [sys.executable, "-c", code], env={**clean, **env}, capture_output=True, text=True
-    )
+        [sys.executable, "-c", code], env={**shell_environ(), **env}, capture_output=True,
+        text=True,
+    )  # fmt: skip
 
 
 def test_avx2_is_read_from_the_cpu_flags(tmp_path: Path) -> None:
@@ -80,7 +80,7 @@ def test_a_stage_that_imports_torch_itself_runs_pinned_from_a_shell(script: str)
     )
     result = subprocess.run(
         [sys.executable, "-c", code], cwd=REPO, capture_output=True, text=True,
-        env={k: v for k, v in os.environ.items() if k not in kernels.PINNED},
+        env=shell_environ(),
     )  # fmt: skip
     assert result.returncode == 0, result.stderr
     assert "usage:" in result.stdout

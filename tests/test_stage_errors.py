@@ -3,38 +3,26 @@ line naming it, anything else with its traceback (``stages.common``'s excepthook
 
 from __future__ import annotations
 
-import os
-import shutil
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 import yaml
-from dvc.repo import Repo
 
 from amend.data.raw import split_files
-from amend.kernels import PINNED
+from tests.pipeline import shell_environ
 
 PYTHON = sys.executable
-IGNORED = shutil.ignore_patterns("__pycache__", "*.pyc")
 
 
 @pytest.fixture
-def project(tmp_path: Path, repo: Path) -> Path:
-    """The code and params.yaml in a temporary folder, to run stages from."""
-    copy = tmp_path / "project"
-    for package in ("amend", "stages"):
-        shutil.copytree(repo / package, copy / package, ignore=IGNORED)
-    for name in ("params.yaml", "dvc.yaml"):  # a stage reads the params dvc.yaml declares
-        shutil.copy2(repo / name, copy / name)
-    Repo.init(str(copy), no_scm=True)
-    return copy
+def project(stage_project: Path) -> Path:
+    return stage_project
 
 
 def _run(project: Path, *args: str) -> subprocess.CompletedProcess:
-    env = {k: v for k, v in os.environ.items() if not k.startswith(("DVC_", "MLFLOW_", "AMEND_"))}
-    env = {k: v for k, v in env.items() if k not in PINNED}  # as from a shell
+    env = shell_environ()
     env.update(
         MLFLOW_TRACKING_URI=f"sqlite:///{project.parent / 'mlflow.db'}",
         MLFLOW_DISABLE_TELEMETRY="true",

@@ -5,35 +5,24 @@ writes identical files. On an AVX-512 machine that compares the AVX-512 path wit
 from __future__ import annotations
 
 import hashlib
-import os
-import shutil
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
-from dvc.repo import Repo
 
-from amend.kernels import PINNED
+from tests.pipeline import shell_environ
 
-IGNORED = shutil.ignore_patterns("__pycache__", "*.pyc")
 ABOVE_X86_V2 = "X86_V3 X86_V4 AVX512_ICL AVX512_SPR"  # numpy 2.4's dispatch targets
 
 
 @pytest.fixture
-def project(tmp_path: Path, repo: Path) -> Path:
-    copy = tmp_path / "project"
-    for package in ("amend", "stages"):
-        shutil.copytree(repo / package, copy / package, ignore=IGNORED)
-    for name in ("params.yaml", "dvc.yaml"):
-        shutil.copy2(repo / name, copy / name)
-    Repo.init(str(copy), no_scm=True)
-    return copy
+def project(stage_project: Path) -> Path:
+    return stage_project
 
 
 def _digests(project: Path, mirror: Path, out: str, **env: str) -> dict[str, str]:
-    clean = {k: v for k, v in os.environ.items() if not k.startswith(("DVC_", "MLFLOW_", "NPY_"))}
-    clean = {k: v for k, v in clean.items() if k not in PINNED}  # as from a shell
+    clean = shell_environ()
     clean.update(MLFLOW_TRACKING_URI=f"sqlite:///{project / 'mlflow.db'}", **env)
     args = ["--fold", "hotel", "--raw", str(mirror), "--out", out]
     result = subprocess.run(
