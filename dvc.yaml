@@ -790,6 +790,7 @@ stages:
       --model models/distill/${item.fold}/${item.student}.pt
       --metrics metrics/folds/${item.fold}/distilled_${item.student}.json
       --errors metrics/folds/${item.fold}/distilled_${item.student}.npz
+      --score metrics/beyond/${item.fold}/distilled_${item.student}.json
       --plots plots/distill/${item.fold}/${item.student}.csv
     deps:
       - data/folds/${item.fold}
@@ -799,6 +800,7 @@ stages:
       - amend/__init__.py
       - amend/beyond/__init__.py
       - amend/beyond/ensemble.py
+      - amend/beyond/select.py
       - amend/beyond/weighting.py
       - amend/config/__init__.py
       - amend/config/backbone.py
@@ -840,6 +842,8 @@ stages:
           cache: false
     metrics:
       - metrics/folds/${item.fold}/distilled_${item.student}.json:
+          cache: false
+      - metrics/beyond/${item.fold}/distilled_${item.student}.json:
           cache: false
     plots:
       - plots/distill/${item.fold}/${item.student}.csv:

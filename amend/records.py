@@ -16,7 +16,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import yaml
-from pydantic import BaseModel, ConfigDict, ValidationError, field_validator
+from pydantic import BaseModel, ConfigDict, ValidationError, ValidationInfo, field_validator
 
 from amend.config.core import FOLDS
 from amend.errors import InputError
@@ -57,11 +57,12 @@ class Index(BaseModel):
     seeds: dict[str, list[str]] = {}  # records that differ in seed only
     legacy: dict[str, dict[str, str]] = {}  # {fold: {method: record}}
     beyond: dict[str, list[str]] = {}  # {fold: records of Table IV's stages, differing in seed}
+    explore: list[str] = []  # Table IV's forms and students tried on validation before the study
 
-    @field_validator("table2")
+    @field_validator("table2", "explore")
     @classmethod
-    def _once(cls, names: list[str]) -> list[str]:
-        return _unique(names, "table2")
+    def _once(cls, names: list[str], info: ValidationInfo) -> list[str]:
+        return _unique(names, info.field_name)
 
     @field_validator("seeds")
     @classmethod
@@ -85,7 +86,7 @@ class Index(BaseModel):
 
     def names(self) -> set[str]:
         """Every record the index names."""
-        names = set(self.table2)
+        names = set(self.table2) | set(self.explore)
         names.update(n for sweep in self.sweeps.values() for n in sweep.records)
         names.update(n for group in self.seeds.values() for n in group)
         names.update(n for methods in self.legacy.values() for n in methods.values())
@@ -132,8 +133,8 @@ def add_to_index(folder: Path, record: Path, groups: list[str], key: str | None)
     name = record.name
     for group in groups:
         kind, _, gid = group.partition("/")
-        if kind == "table2":
-            index["table2"] += [name] if name not in index["table2"] else []
+        if kind in ("table2", "explore") and not gid:
+            index[kind] += [name] if name not in index[kind] else []
         elif kind == "seeds" and gid:
             members = index["seeds"].setdefault(gid, [])
             members += [name] if name not in members else []
@@ -150,7 +151,8 @@ def add_to_index(folder: Path, record: Path, groups: list[str], key: str | None)
                 index["legacy"].setdefault(method_file.parent.name, {})[method_file.stem] = name
         else:
             raise RecordError(
-                f"--into {group}: expected table2, sweeps/<id>, seeds/<id>, beyond/<fold> or legacy"
+                f"--into {group}: expected table2, sweeps/<id>, seeds/<id>, beyond/<fold>, explore "
+                "or legacy"
             )
     index["sweeps"] = {gid: Sweep(**s) for gid, s in index["sweeps"].items()}
     save_index(folder, Index(**index), header)

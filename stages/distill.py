@@ -9,18 +9,20 @@ import dataclasses
 import torch
 
 from amend.beyond.ensemble import Distilled
+from amend.beyond.select import tail_score
 from amend.beyond.weighting import loss_weights
 from amend.data.batches import load_fold
 from amend.errors import InputError
-from amend.io import load_arrays, read_json
+from amend.io import load_arrays, read_json, write_json
 from amend.models.registry import backbone_settings
 from amend.pipeline import BackboneOutputs, train_and_test
+from amend.train import evaluate
 from stages.common import CHECKPOINTS, parse_args, seed_everything, tracking
 
 if __name__ == "__main__":
     args, params = parse_args(
         __doc__, "fold", "method", "data", "ensemble", "seeds", "choice", "model", "metrics",
-        "errors", "plots",
+        "errors", "score", "plots",
     )  # fmt: skip
     seed_everything(params.seed)
     if params.backbone.name != "ewta":
@@ -54,3 +56,5 @@ if __name__ == "__main__":
         checkpoints=CHECKPOINTS,
         weights=weights,
     )
+    score = tail_score(*evaluate(model, val, params.train.eval_batch_size), val.difficulty)
+    write_json(args.score, {"val_top5_score": score})  # the chosen epoch's, beside weighted's

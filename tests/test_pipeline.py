@@ -286,6 +286,9 @@ def test_beyond_stages_through_dvc(amend_run: dict) -> None:
         choice = json.loads((root / f"metrics/beyond/univ/{name}.json").read_text())
         scores = {float(c): s for c, s in choice["val_top5_score"].items()}
         assert set(scores) == set(candidates) and choice[key] == min(scores, key=scores.get)
+    for student in params["beyond"]["distill"]["students"]:
+        score = json.loads((root / f"metrics/beyond/univ/distilled_{student}.json").read_text())
+        assert score["val_top5_score"] > 0
     diagnose = json.loads((root / "metrics/beyond/univ/diagnose.json").read_text())
     assert diagnose["n_experts"] == 2
     for features in ("latent", "past"):

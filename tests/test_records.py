@@ -72,14 +72,14 @@ def test_adding_to_the_index_declares_groups_once_and_keeps_the_header(tmp_path)
     _index(tmp_path, {"table2": ["old"]})
     new = _record(tmp_path, "legacy-eth", derivative="central")
     add_to_index(tmp_path, new, ["legacy", "table2", "sweeps/alpha-eth"], "expert.alpha")
-    add_to_index(tmp_path, new, ["legacy", "table2", "beyond/eth"], None)  # again: no doubles
+    add_to_index(tmp_path, new, ["legacy", "table2", "beyond/eth", "explore"], None)  # no doubles
     text = (tmp_path / "index.yaml").read_text()
     assert text.startswith("# groups\n")
     index = load_index(tmp_path)
     assert index.table2 == ["old", "legacy-eth"]
     assert index.legacy == {"eth": {"ewta": "legacy-eth"}}
     assert index.sweeps["alpha-eth"].key == "expert.alpha"
-    assert index.beyond == {"eth": ["legacy-eth"]}
+    assert index.beyond == {"eth": ["legacy-eth"]} and index.explore == ["legacy-eth"]
     with pytest.raises(RecordError, match="--into sweeps/alpha-eth: needs --key expert.alpha"):
         add_to_index(tmp_path, new, ["sweeps/alpha-eth"], "cluster.n_clusters")
     with pytest.raises(RecordError, match="--into tables: expected table2"):

@@ -5,8 +5,9 @@
 
 What a record holds and how it is read: ``amend/export.py``. GROUP adds the record to
 ``experiments/index.yaml``: ``table2``, ``sweeps/<id>`` (with ``--key``, the swept
-parameter), ``seeds/<id>``, ``beyond/<fold>`` (Table IV's seeds of a fold), or ``legacy``
-(each method file of each of its folds becomes that fold's legacy source).
+parameter), ``seeds/<id>``, ``beyond/<fold>`` (Table IV's seeds of a fold), ``explore``
+(Table IV's forms and students tried on validation), or ``legacy`` (each method file of
+each of its folds becomes that fold's legacy source).
 """
 
 from __future__ import annotations

@@ -4,12 +4,14 @@
 from __future__ import annotations
 
 from itertools import combinations
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import torch
 
 from amend.beyond.diagnostics import label_agreement
+from amend.config.core import FOLDS
 from amend.metrics import bootstrap_tails, percentile_interval, tail_table
 from amend.report.common import Names, number, render
 from amend.report.intervals import BOOTSTRAP_RESAMPLES
@@ -35,84 +37,224 @@ def _seed_errors(records: list[dict], fold: str) -> tuple[torch.Tensor, list[dic
     return difficulty, [errors for _, errors in merged]
 
 
+Scores = dict[int, dict[str, dict[str, tuple[float, torch.Tensor]]]]
+# one scope's {seed: {method: {row: (test minFDE, its bootstrap replicates (R,))}}}
+
+
+def _fold_scores(records: list[dict], fold: str, seed: int) -> Scores:
+    """Each seed record's test minFDE and its bootstrap replicates; every seed's and
+    method's errors are resampled alike (``seed`` draws the resamples)."""
+    difficulty, seeds = _seed_errors(records, fold)
+    scores: Scores = {}
+    for record, errors in zip(records, seeds, strict=True):
+        if "ewta" not in errors:
+            raise ValueError(f"index beyond.{fold}: {record['path']} has no EWTA errors")
+        key = record["summary"]["setup"]["seed"]
+        if key in scores:
+            raise ValueError(f"index beyond.{fold}: two records of seed {key}")
+        boot = bootstrap_tails(errors, difficulty, BOOTSTRAP_RESAMPLES, seed)
+        tails = {m: tail_table(*e, difficulty) for m, e in errors.items()}
+        scores[key] = {
+            m: {row: (tails[m][row]["fde"], boot[m][row]["fde"]) for row in TABLE4_ROWS}
+            for m in errors
+        }
+    return scores
+
+
+def _mean_of_folds(per_fold: dict[str, Scores]) -> Scores:
+    """Per seed, the plain mean over the folds of each method's minFDE and of its
+    replicates (each fold resampled on its own), for the seeds and methods every fold has."""
+    folds = list(per_fold.values())
+    mean: Scores = {}
+    for s in sorted(set.intersection(*(set(scores) for scores in folds))):
+        methods = set.intersection(*(set(scores[s]) for scores in folds))
+        mean[s] = {
+            m: {
+                row: (
+                    sum(scores[s][m][row][0] for scores in folds) / len(folds),
+                    sum(scores[s][m][row][1] for scores in folds) / len(folds),
+                )
+                for row in TABLE4_ROWS
+            }
+            for m in methods
+        }
+    return mean
+
+
 def _interval(delta: float, replicates: torch.Tensor) -> str:
     low, high = percentile_interval(replicates)
     return f"{number(delta, True)} [{number(low, True)}, {number(high, True)}]"
 
 
+def _row(scope: str, method: str, scores: Scores, costs: dict[str, float], names: Names) -> dict:
+    """One Table IV row over the seeds of ``scores`` that hold ``method``."""
+    mine = [s for s in scores if method in scores[s]]
+    value = {
+        m: {row: np.array([scores[s][m][row][0] for s in mine]) for row in TABLE4_ROWS}
+        for m in (method, "ewta")
+    }  # (S,) over the seeds that hold the method
+    mean = {row: value[method][row].mean() for row in TABLE4_ROWS}
+    base = {row: value["ewta"][row].mean() for row in TABLE4_ROWS}
+    delta = {
+        row: torch.stack(
+            [scores[s][method][row][1] - scores[s]["ewta"][row][1] for s in mine]
+        ).mean(0)
+        for row in TABLE4_ROWS
+    }  # (R,) replicates of the mean paired difference over the seeds
+    ratios = [mean[row] / base[row] for row in TAIL_ROWS]
+    speed = costs.get(method)
+    cost_ok = speed is not None and costs.get("ewta", 0) / speed <= COST_LIMIT
+    all_ok = percentile_interval(delta["all"])[0] <= 0
+    goal = max(ratios) <= GOAL_RATIO and all_ok and cost_ok
+    return {
+        "fold": scope, "method": names.get(method, method),
+        "seeds": ", ".join(str(s) for s in mine),
+        **{f"{row} minFDE": _spread(value[method][row], 2) for row in TABLE4_ROWS},
+        **({} if method == "ewta" else {
+            f"Δ {row}": _interval(mean[row] - base[row], delta[row]) for row in TABLE4_ROWS
+        }),
+        "Top 1/3/5 % ÷ EWTA": "/".join(f"{r:.2f}" for r in ratios),
+        "samples/s": f"{speed:.0f}" if speed is not None else "–",
+        "goal": "–" if method == "ewta" else ("yes" if goal else "no"),
+    }  # fmt: skip
+
+
+MEAN_SCOPE = "mean of 5 folds"
+
+
 def table4(
     groups: dict[str, list[dict]], costs: dict[str, float], seed: int, names: Names
 ) -> pd.DataFrame:
-    """Per fold, each method's test minFDE (m): mean ± std (ddof 1) over the seed records
-    that hold it; the difference to EWTA over the same seeds, with its paired 95 %
-    bootstrap interval (every seed's and method's errors resampled alike, each replicate
-    the mean over those seeds); the Top k % ratios to EWTA, inference samples/s
-    (``costs``), and the goal: every Top k % ratio <= 0.9, All not resolvably worse
-    (interval reaching 0 or below), and at most 1.2 x EWTA's inference time."""
-    records = []
-    for fold, group in groups.items():
-        difficulty, seeds = _seed_errors(group, fold)
-        if any("ewta" not in errors for errors in seeds):
-            raise ValueError(f"index beyond.{fold}: a record has no EWTA errors")
-        tails = [{m: tail_table(*e[m], difficulty) for m in e} for e in seeds]
-        boot = [bootstrap_tails(e, difficulty, BOOTSTRAP_RESAMPLES, seed) for e in seeds]
-        for m in (m for m in TABLE4_METHODS if any(m in e for e in seeds)):
-            mine = [i for i, e in enumerate(seeds) if m in e]
-            values = {
-                method: {
-                    row: np.array([tails[i][method][row]["fde"] for i in mine])
-                    for row in TABLE4_ROWS
-                }
-                for method in (m, "ewta")
-            }  # (S,) over the seeds that hold m
-            mean = {row: values[m][row].mean() for row in TABLE4_ROWS}
-            base = {row: values["ewta"][row].mean() for row in TABLE4_ROWS}
-            delta = {
-                row: torch.stack(
-                    [boot[i][m][row]["fde"] - boot[i]["ewta"][row]["fde"] for i in mine]
-                ).mean(0)
-                for row in TABLE4_ROWS
-            }  # (R,) replicates of the mean paired difference over the seeds
-            ratios = [mean[row] / base[row] for row in TAIL_ROWS]
-            speed = costs.get(m)
-            cost_ok = speed is not None and costs.get("ewta", 0) / speed <= COST_LIMIT
-            all_ok = percentile_interval(delta["all"])[0] <= 0
-            goal = max(ratios) <= GOAL_RATIO and all_ok and cost_ok
-            records.append({
-                "fold": fold, "method": names.get(m, m),
-                "seeds": ", ".join(str(group[i]["summary"]["setup"]["seed"]) for i in mine),
-                **{f"{row} minFDE": _spread(values[m][row], 2) for row in TABLE4_ROWS},
-                **({} if m == "ewta" else {
-                    f"Δ {row}": _interval(mean[row] - base[row], delta[row]) for row in TABLE4_ROWS
-                }),
-                "Top 1/3/5 % ÷ EWTA": "/".join(f"{r:.2f}" for r in ratios),
-                "samples/s": f"{speed:.0f}" if speed is not None else "–",
-                "goal": "–" if m == "ewta" else ("yes" if goal else "no"),
-            })  # fmt: skip
+    """Per fold, and for the plain mean over the five folds once every fold has records,
+    each method's test minFDE (m): mean ± std (ddof 1) over the seeds that hold it; the
+    difference to EWTA over the same seeds, with its paired 95 % bootstrap interval (each
+    fold's test samples resampled, every seed's and method's errors alike; a replicate is
+    the mean over the seeds, of the mean over the folds); the Top k % ratios to EWTA,
+    inference samples/s (``costs``), and the goal: every Top k % ratio <= 0.9, All not
+    resolvably worse (interval reaching 0 or below), and at most 1.2 x EWTA's inference
+    time. The mean row of a method holds the seeds it has on every fold."""
+    scopes = {
+        fold: _fold_scores(groups[fold], fold, seed + i)
+        for i, fold in enumerate(FOLDS)
+        if fold in groups
+    }
+    if len(scopes) == len(FOLDS):
+        scopes[MEAN_SCOPE] = _mean_of_folds(scopes)
+    records = [
+        _row(scope, m, scores, costs, names)
+        for scope, scores in scopes.items()
+        for m in TABLE4_METHODS
+        if any(m in methods for methods in scores.values())
+    ]
     columns = ["fold", "method", "seeds", *(f"{row} minFDE" for row in TABLE4_ROWS)]
     columns += [f"Δ {row}" for row in TABLE4_ROWS]
     columns += ["Top 1/3/5 % ÷ EWTA", "samples/s", "goal"]
     return pd.DataFrame.from_records(records, columns=columns).fillna("–")
 
 
-def table4_page(table: pd.DataFrame, costs_source: str) -> str:
+PARAMETERS = {"percentile": "β", "top": "q %", "focal": "γ"}  # beyond.weighted.form's grid
+
+
+def choices_table(groups: dict[str, list[dict]]) -> pd.DataFrame:
+    """What each seed's ``weighted`` stage chose on validation: its form, the grid with
+    each value's validation Top 5 % score, the chosen value and where it lies: inside the
+    grid, or at an end (an end that is not 0, the plain loss, says the optimum may lie
+    beyond the grid)."""
+    records = []
+    for fold, group in groups.items():
+        for record in group:
+            choice = record["beyond"][fold].get("weighted.json")
+            if choice is None:
+                continue
+            grid = sorted(float(value) for value in choice["val_top5_score"])
+            chosen = choice["chosen"]
+            place = (
+                "inside"
+                if grid[0] < chosen < grid[-1] or chosen == 0
+                else ("upper end" if chosen == grid[-1] else "lower end")
+            )
+            scores = choice["val_top5_score"]
+            records.append({
+                "fold": fold, "seed": record["summary"]["setup"]["seed"],
+                "form": choice["form"], "parameter": PARAMETERS[choice["form"]],
+                "val Top 5 % score per value": ", ".join(
+                    f"{value:g}: {scores[str(value)]:.3f}" for value in grid
+                ),
+                "chosen": f"{chosen:g}", "in the grid": place,
+            })  # fmt: skip
+    return pd.DataFrame.from_records(records)
+
+
+def explore_table(records: list[dict]) -> pd.DataFrame:
+    """The forms of ``weighted`` and the students of ``distill`` tried on validation
+    before the study (``explore`` records): each one's validation Top 5 % score (a form's
+    at its chosen value), and which of each family the study keeps: the lowest score."""
+    rows = []
+    for record in records:
+        for fold, files in record["beyond"].items():
+            if "weighted.json" in files:
+                choice = files["weighted.json"]
+                chosen = f"{PARAMETERS[choice['form']]} = {choice['chosen']:g}"
+                score = choice["val_top5_score"][str(float(choice["chosen"]))]
+                rows.append(("weighted", f"form {choice['form']}", chosen, score, fold, record))
+            for name in sorted(files):
+                if name.startswith("distilled_"):
+                    score = files[name]["val_top5_score"]
+                    student = name.removeprefix("distilled_").removesuffix(".json")
+                    rows.append(("distill", f"student {student}", "–", score, fold, record))
+    best = {}
+    for family, _, _, score, _, _ in rows:
+        best[family] = min(score, best.get(family, score))
+    return pd.DataFrame.from_records(
+        [
+            {
+                "stage": family, "variant": variant, "chosen": chosen,
+                "val Top 5 % score": f"{score:.3f}", "fold": fold,
+                "seed": record["summary"]["setup"]["seed"], "record": Path(record["path"]).name,
+                "kept": "yes" if score == best[family] else "no",
+            }
+            for family, variant, chosen, score, fold, record in rows
+        ]
+    )  # fmt: skip
+
+
+def table4_page(
+    table: pd.DataFrame, choices: pd.DataFrame, explored: pd.DataFrame, costs_source: str
+) -> str:
     text = (
         "# Table IV: long-tail methods beyond the paper, leak-free, minFDE20 (m)\n\n"
         "Generated by the `report` stage from the experiment records of "
-        "`experiments/index.yaml`'s `beyond` groups (one record per seed, the same fold; "
-        "`dvc exp run -S 'beyond.folds=[<fold>]' -S seed=<s>`, see docs/beyond.md). "
-        "a. `weighted`: EWTA with loss weights 1 + β × the training sample's difficulty "
-        "percentile; b. `ensemble`: the C experts' C × 20 hypotheses reduced to 20 by "
-        "K-means on their endpoints; c. `distilled`: one EWTA trained on its loss plus its "
-        "coverage of the ensemble's 20; d. `soft_router`: AMEND with the router trained on "
-        "softmax(−minFDE / τ) targets. β, τ and every best epoch are chosen on validation "
-        "(Top 5 % minADE + minFDE); the test split is read once. Cells: mean ± std over the "
-        "seeds; `Δ`: minus EWTA, mean over seeds, [paired 95 % bootstrap interval, "
-        f"{BOOTSTRAP_RESAMPLES} resamples of the test samples]. Goal: Top 1/3/5 % ≤ "
+        "`experiments/index.yaml`'s `beyond` groups (one record per seed and fold; "
+        "`grids/beyond.yaml`, see docs/beyond.md). a. `weighted`: EWTA with per-sample loss "
+        "weights of the form kept below, its parameter chosen on validation; b. `ensemble`: "
+        "the C experts' C × 20 hypotheses reduced to 20 by K-means on their endpoints, and "
+        "the seed ensemble: three EWTA seeds' 60 reduced alike; c. `distilled`: one EWTA "
+        "trained on its loss plus its coverage of a teacher's 20; d. `soft_router`: AMEND "
+        "with the router trained on softmax(−minFDE / τ) targets. Every parameter and best "
+        "epoch is chosen on validation (Top 5 % minADE + minFDE); the test split is read "
+        "once. Cells: mean ± std over the seeds; `Δ`: minus EWTA, mean over seeds, [paired "
+        f"95 % bootstrap interval, {BOOTSTRAP_RESAMPLES} resamples of each fold's test "
+        f"samples]; `{MEAN_SCOPE}`: per seed the plain mean over the folds (the paper's "
+        "aggregate), then mean ± std over the seeds that every fold holds; its interval "
+        "resamples each fold on its own. Goal: Top 1/3/5 % ≤ "
         f"{GOAL_RATIO} × EWTA's, All not resolvably worse, ≤ {COST_LIMIT} × EWTA's inference "
         f"time. Inference samples/s: {costs_source}.\n\n"
     )
-    return text + (render(table) if not table.empty else "No `beyond` groups yet.\n")
+    text += render(table) if not table.empty else "No `beyond` groups yet.\n"
+    text += (
+        "\n## The forms and students tried before the study\n\n"
+        "The `explore` records of `experiments/index.yaml`: `weighted` under each form and "
+        "every `distill` student, validation only. Of each stage the variant with the "
+        "lowest validation Top 5 % score is kept for the study (all are at EWTA's cost); "
+        "the others stay out of it.\n\n"
+    )
+    text += render(explored) if not explored.empty else "No `explore` records yet.\n"
+    text += (
+        "\n## What `weighted` chose\n\nPer fold and seed of the study: the grid's "
+        "validation Top 5 % scores and the chosen value. `upper end` or a `lower end` "
+        "other than 0 (the plain loss) says the optimum may lie beyond the grid.\n\n"
+    )
+    return text + (render(choices) if not choices.empty else "No `weighted` choices yet.\n")
 
 
 def _spread(values, digits: int) -> str:

@@ -113,7 +113,10 @@ PAGES: dict[str, Callable[[Inputs], str]] = {
     "timings.md": lambda i: timings.timings_page(timings.training_minutes(i.curves)),
     "provenance.md": lambda i: studies.provenance_page(studies.provenance_table(i.records)),
     "table4.md": lambda i: beyond.table4_page(
-        beyond.table4(_beyond_groups(i), i.costs, i.seed, i.names), COSTS_SOURCE
+        beyond.table4(_beyond_groups(i), i.costs, i.seed, i.names),
+        beyond.choices_table(_beyond_groups(i)),
+        beyond.explore_table([i.records[name] for name in i.index.explore]),
+        COSTS_SOURCE,
     ),
     "router_diagnostics.md": lambda i: beyond.diagnostics_page(
         beyond.diagnostics_tables(_beyond_groups(i))

@@ -136,3 +136,17 @@ def test_params_are_checked_before_anything_runs(repo: Path) -> None:
         check_params(repo, expand(_grid(name="g", params={"expert.alph": [0.5]})), "grid.yaml")
     with pytest.raises(InputError, match="(?s)grid.yaml: g-alpha2.0: .*expert.alpha"):
         check_params(repo, expand(_grid(name="g", params={"expert.alpha": [2.0]})), "grid.yaml")
+
+
+@pytest.mark.parametrize("path", sorted((Path(__file__).parents[2] / "grids").glob("*.yaml")))
+def test_every_committed_grid_expands_into_valid_experiments_of_existing_stages(path) -> None:
+    import yaml
+
+    root = path.parents[1]
+    grid = load_grid(path)
+    tasks = expand(grid, str(path))
+    check_params(root, tasks, str(path))
+    stages = set(yaml.safe_load((root / "dvc.yaml").read_text())["stages"])
+    for task in tasks:
+        assert groups(grid, task)
+        assert {target.split("@")[0] for target in task.targets} <= stages, task.name
