@@ -989,6 +989,7 @@ stages:
       - amend/beyond/__init__.py
       - amend/beyond/diagnostics.py
       - amend/config/__init__.py
+      - amend/config/backbone.py
       - amend/config/backbones.py
       - amend/config/cluster.py
       - amend/config/core.py
@@ -1027,6 +1028,7 @@ stages:
       - folds
       - seed
       - data.derivative
+      - backbone.name
       - backbones
       - cluster
       - expert

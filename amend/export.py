@@ -26,7 +26,7 @@ from amend import kernels
 from amend.config.params import flatten, load_params
 from amend.io import read_json, write_json
 from amend.records import METADATA, RecordError
-from amend.report.common import merge_fold, summarise
+from amend.report.common import merge_fold, setup_of, summarise
 from amend.report.timings import TIMED_STAGES
 
 EXPERIMENTS = Path("experiments")  # the records, under the project root
@@ -166,5 +166,5 @@ def _write_summary(folder: Path, params) -> None:
         if not files:
             raise RecordError(f"experiment has no metrics of fold {fold} (its stages not run?)")
         per_fold[fold] = merge_fold({str(f): read_json(f) for f in files})
-    setup = {"seed": params.seed, **flatten(params, "cluster", "expert", "route")}
+    setup = setup_of(flatten(params))
     write_json(folder / "summary.json", summarise(per_fold, params.data.derivative, setup))

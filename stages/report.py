@@ -9,7 +9,7 @@ import pandas as pd
 from amend.figures import save_figure
 from amend.io import atomic_path, load_errors, read_csv, read_json, write_csv, write_json
 from amend.records import load_index, load_record
-from amend.report.common import Names, merge_fold, summarise
+from amend.report.common import Names, merge_fold, setup_of, summarise
 from amend.report.long import long_table, paper_table
 from amend.report.pages import Inputs, build
 from amend.report.run import Run, legacy_run, merge_errors
@@ -43,12 +43,7 @@ def this_run(args, params) -> Run:
         per_fold[fold] = merge_fold({str(f): read_json(f) for f in files})
         if npz := sorted((args.folds / fold).glob("*.npz")):
             errors[fold] = merge_errors({str(f): load_errors(f) for f in npz})
-    setup = {
-        key: value
-        for key, value in params.flat().items()
-        if key == "seed" or key.split(".")[0] in ("cluster", "expert", "route")
-    }
-    summary = summarise(per_fold, params.data.derivative, setup)
+    summary = summarise(per_fold, params.data.derivative, setup_of(params.flat()))
     fold = FIG2_FOLD if FIG2_FOLD in params.folds else params.folds[0]
     return Run(per_fold, summary, errors, matrix=(fold, args.matrices / f"{fold}.csv"))
 

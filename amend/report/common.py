@@ -78,8 +78,20 @@ PAPER_TABLE2 = {
 }  # fmt: skip
 PAPER_TABLE3 = {"random": (0.33, 0.33), "cluster": (0.38, 0.36), "router": (0.39, 0.37)}
 SETUP_KEYS = (
-    "seed", "cluster.basis", "cluster.n_clusters", "expert.alpha", "expert.init", "route.method"
+    "seed", "backbone.name", "cluster.basis", "cluster.n_clusters", "expert.alpha", "expert.init",
+    "route.method",
 )  # fmt: skip
+SETUP_DEFAULTS = {"seed": 0, "backbone.name": "ewta"}  # of the records made before either was kept
+
+
+def setup_of(flat: Mapping[str, object]) -> dict[str, object]:
+    """The AMEND setup a summary keeps, of flat params ({"section.key": value}): the seed,
+    the backbone's name and every key of ``cluster``, ``expert`` and ``route``."""
+    return {
+        key: value
+        for key, value in flat.items()
+        if key in SETUP_DEFAULTS or key.split(".")[0] in ("cluster", "expert", "route")
+    }
 
 
 def methods(fold_metrics: dict) -> list[str]:
@@ -131,9 +143,9 @@ def protocol_label(summary: dict) -> str:
 
 def setup_columns(summary: dict) -> dict[str, str]:
     """A run's protocol, folds and AMEND setup as table cells."""
-    # records of runs before AMEND have no setup; records before the seed was
-    # recorded all ran with the default seed 0
-    setup = {"seed": 0, **summary.get("setup", {})}
+    # records of runs before AMEND have no setup; records before the seed or the
+    # backbone was kept all ran with the defaults
+    setup = {**SETUP_DEFAULTS, **summary.get("setup", {})}
     return {
         "protocol": "LEGACY (leaks)" if summary["protocol"]["leaking"] else "leak-free",
         "folds": "all 5" if set(summary["n_test"]) == set(FOLDS) else "+".join(summary["n_test"]),

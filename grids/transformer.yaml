@@ -1,0 +1,18 @@
+# AMEND over the second backbone, the Transformer, on the five folds, seed 0
+# (docs/method.md "Adding a backbone"): reports/table2.md's rows of backbone.name
+# transformer. Its pretraining writes metrics/folds/<fold>/transformer.json, the file of
+# the Table I baseline of the same name, so the baseline stays out of these experiments.
+#   make grid GRID=grids/transformer.yaml
+# Cost on 2 CPU cores: per fold its pretraining, 3 experts side by side and the router,
+# about 25 min: about 2 h.
+name: transformer
+experiments:
+  - name: amend
+    set: {backbone.name: transformer, baselines.methods: [trajectron, contrastive]}
+folds: [eth, hotel, univ, zara1, zara2]
+seeds: [0]
+targets: ["evaluate@{fold}"]
+into: ["table2"]
+retries: 1
+local:
+  workers: 1  # each experiment trains on 2 threads: one worker per 2 cores
