@@ -15,11 +15,10 @@ import shutil
 import subprocess
 import sys
 import time
-from collections.abc import Callable
-from contextlib import nullcontext
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager, nullcontext
 from fnmatch import fnmatch
 from pathlib import Path
-from unittest import mock
 
 import yaml
 from tqdm import tqdm
@@ -52,6 +51,21 @@ def baseline(root: Path) -> str:
     return subprocess.run(
         [*git, "rev-parse", "HEAD"], capture_output=True, text=True, check=True
     ).stdout.strip()
+
+
+@contextmanager
+def environment(values: dict[str, str]) -> Iterator[None]:
+    """``values`` in ``os.environ`` for the block; afterwards the environment as it was."""
+    before = {key: os.environ.get(key) for key in values}
+    os.environ.update(values)
+    try:
+        yield
+    finally:
+        for key, value in before.items():
+            if value is None:
+                os.environ.pop(key, None)
+            else:
+                os.environ[key] = value
 
 
 def check_params(root: Path, tasks: list[Task], source: str) -> None:
@@ -175,7 +189,7 @@ def run_grid(
             print(f"MLflow on {uri}: its user and password in {workdir / LOGIN}", flush=True)
         # MLflow's client reads the credential from os.environ: there for this call alone,
         # before the cluster starts, so that no SLURM job inherits it
-        with mock.patch.dict(os.environ, tracking):
+        with environment(tracking):
             experiment_id(uri, load_params(root / "params.yaml").tracking.experiment, root)
         space = Workspace(root, commit, Path(cache), workdir, tracking)
         with dask_cluster(cluster, grid, workdir) as dask, Client(dask) as client:

@@ -75,3 +75,13 @@ def test_a_sites_certificate_serves_every_role(tmp_path: Path) -> None:
     assert site.tls_worker_key == site.tls_scheduler_key == site.tls_client_key == str(key)
     assert site.get_listen_args("scheduler")["ssl_context"]  # the files make a TLS context
     assert security(GRID, "slurm").tls_ca_file != security(GRID, "slurm").tls_ca_file  # made
+
+
+def test_the_credential_block_restores_the_environment(monkeypatch) -> None:
+    from amend.grid.run import environment
+
+    monkeypatch.setenv("AMEND_TEST_SET", "before")
+    monkeypatch.delenv("AMEND_TEST_NEW", raising=False)
+    with environment({"AMEND_TEST_SET": "inside", "AMEND_TEST_NEW": "inside"}):
+        assert os.environ["AMEND_TEST_SET"] == os.environ["AMEND_TEST_NEW"] == "inside"
+    assert os.environ["AMEND_TEST_SET"] == "before" and "AMEND_TEST_NEW" not in os.environ
