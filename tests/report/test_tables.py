@@ -1,6 +1,6 @@
 import pytest
 
-from amend.report.common import merge_fold, summarise
+from amend.report.common import merge_fold, setup_of, summarise
 from amend.report.long import long_table
 from amend.report.run import Run, legacy_run
 from amend.report.tables import (
@@ -78,10 +78,18 @@ def test_merge_fold_joins_stage_files_and_checks_them():
 def test_table2_names_the_source_of_every_row():
     summary = summarise(AMEND_FOLDS, "backward", SETUP)
     recorded = summarise(AMEND_FOLDS, "backward", {**SETUP, "cluster.basis": "trajectory"})
-    table = table2({"this run": summary, "experiment basis-trajectory": recorded}, NAMES)
+    flat = {"seed": 1, "backbone.name": "transformer", "backbone.dropout": 0.25, **SETUP}
+    other = summarise(AMEND_FOLDS, "backward", setup_of({**flat, "train.max_steps": 9}))
+    assert other["setup"] == {
+        key: value for key, value in flat.items() if key != "backbone.dropout"
+    }
+    table = table2(
+        {"this run": summary, "experiment basis-trajectory": recorded, "experiment t": other}, NAMES
+    )
     amend = table[table.rows == "AMEND"]
-    assert amend.source.tolist() == ["this run", "experiment basis-trajectory"]
-    assert amend["cluster.basis"].tolist() == ["latent", "trajectory"]
+    assert amend.source.tolist() == ["this run", "experiment basis-trajectory", "experiment t"]
+    assert amend["cluster.basis"].tolist() == ["latent", "trajectory", "latent"]
+    assert amend["backbone.name"].tolist() == ["ewta", "ewta", "transformer"]  # ewta: default
     cluster = table[table.rows == "AMEND, cluster-based routing (eq. 3)"].iloc[0]
     assert cluster.source == "this run" and cluster["all"] == "0.50/0.75"
     assert "paper (5-fold)" in set(table.source)
