@@ -11,7 +11,10 @@ experiments:
     targets: ["weighted@{fold}", "distill@{fold}-ensemble", "distill@{fold}-seed_ensemble",
               "distill@{fold}-weighted"]
   - {name: top, set: {beyond.folds: [univ], beyond.weighted.form: top}, targets: ["weighted@{fold}"]}
-  - {name: focal, set: {beyond.folds: [univ], beyond.weighted.form: focal}, targets: ["weighted@{fold}"]}
+  - name: focal  # it gives no loss weights, so no weighted student
+    set: {beyond.folds: [univ], beyond.weighted.form: focal,
+          beyond.distill.students: [ensemble, seed_ensemble]}
+    targets: ["weighted@{fold}"]
 folds: [univ]
 seeds: [0]
 into: ["explore"]

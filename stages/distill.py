@@ -53,7 +53,7 @@ if __name__ == "__main__":
         method=f"distilled_{args.method}",
         part=args.method,
         logged=params.flat(),
-        checkpoints=CHECKPOINTS,
+        checkpoints=CHECKPOINTS / f"distill-weight{params.beyond.distill.weight}",  # not in it
         weights=weights,
     )
     score = tail_score(*evaluate(model, val, params.train.eval_batch_size), val.difficulty)

@@ -10,6 +10,7 @@ import torch
 from amend.beyond.ensemble import ensemble_predict
 from amend.beyond.weighting import fit_backbone
 from amend.data.batches import load_fold
+from amend.errors import InputError
 from amend.io import save_arrays, save_checkpoint, save_errors, write_csv, write_json
 from amend.metrics import min_ade_fde, tail_table
 from amend.models.registry import backbone_config, build_backbone, load_backbone
@@ -21,6 +22,8 @@ if __name__ == "__main__":
         __doc__, "fold", "data", "pretrained", "models", "teacher", "metrics", "errors", "plots"
     )
     seed_everything(params.seed)
+    if params.backbone.name != "ewta":
+        raise InputError(f"seed-ensemble: backbone.name must be ewta, got {params.backbone.name}")
     train, val, test = load_fold(args.data)
     context, size, logged = tracking(), params.train.eval_batch_size, params.flat()
     members = [load_backbone(args.pretrained)]  # seed `seed`, as pretrain trained it

@@ -7,6 +7,7 @@ import pandas as pd
 from amend.beyond.select import best, tail_score
 from amend.beyond.weighting import train_weighted
 from amend.data.batches import load_fold
+from amend.errors import InputError
 from amend.io import save_checkpoint, save_errors, write_csv, write_json
 from amend.metrics import tail_table
 from amend.models.registry import backbone_config
@@ -19,6 +20,8 @@ if __name__ == "__main__":
         __doc__, "fold", "data", "model", "metrics", "errors", "choice", "plots"
     )
     seed_everything(params.seed)
+    if params.backbone.name != "ewta":
+        raise InputError(f"weighted: backbone.name must be ewta, got {params.backbone.name}")
     train, val, test = load_fold(args.data)
     context, size, logged = tracking(), params.train.eval_batch_size, params.flat()
     models, scores = {}, {}
@@ -29,7 +32,12 @@ if __name__ == "__main__":
         with stage_run(context, "weighted", args.fold, logged | {name: value}, part):
             curve: list[dict[str, float]] = []
             model, result = train_weighted(
-                train, val, params, value, on_epoch=epoch_logger(curve), checkpoints=CHECKPOINTS
+                train,
+                val,
+                params,
+                value,
+                on_epoch=epoch_logger(curve),
+                checkpoints=CHECKPOINTS / f"weighted-{part}",  # focal's γ is not in the fingerprint
             )
             write_csv(args.plots / f"{part}.csv", pd.DataFrame(curve))
             models[value] = model

@@ -4,7 +4,6 @@ or from the model's own current error (the focal form)."""
 
 from __future__ import annotations
 
-import math
 from typing import TYPE_CHECKING
 
 import torch
@@ -37,10 +36,10 @@ def difficulty_weights(difficulty: torch.Tensor, beta: float) -> torch.Tensor:
 
 
 def top_weights(difficulty: torch.Tensor, percent: float, boost: float) -> torch.Tensor:
-    """(N,) loss weights 1 + ``boost`` on the hardest ``percent`` % of samples (at least
-    one; ranked as ``difficulty_percentile``), 1 elsewhere."""
+    """(N,) loss weights 1 + ``boost`` on the hardest ``percent`` % of samples, counted and
+    ranked as ``amend.metrics.tail_indices`` does (at least one), 1 elsewhere."""
     n = len(difficulty)
-    hardest = max(math.ceil(n * percent / 100), 1)
+    hardest = max(int(n * percent / 100), 1)
     weights = torch.ones(n)
     weights[torch.sort(difficulty, stable=True).indices[n - hardest :]] += boost
     return weights

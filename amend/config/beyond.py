@@ -104,5 +104,14 @@ class BeyondConfig(Section):
     distill: DistillConfig = DistillConfig()
     soft_router: SoftRouterConfig = SoftRouterConfig()
 
+    @model_validator(mode="after")
+    def _distillable(self) -> BeyondConfig:
+        if self.weighted.form == "focal" and "weighted" in self.distill.students:
+            raise ValueError(
+                "beyond.distill.students: the weighted student needs loss weights, which "
+                "beyond.weighted.form focal has none of; drop it or choose another form"
+            )
+        return self
+
 
 SECTION = BeyondConfig

@@ -103,7 +103,7 @@ def _row(scope: str, method: str, scores: Scores, costs: dict[str, float], names
     }  # (R,) replicates of the mean paired difference over the seeds
     ratios = [mean[row] / base[row] for row in TAIL_ROWS]
     speed = costs.get(method)
-    cost_ok = speed is not None and costs.get("ewta", 0) / speed <= COST_LIMIT
+    cost_ok = speed is not None and "ewta" in costs and costs["ewta"] / speed <= COST_LIMIT
     all_ok = percentile_interval(delta["all"])[0] <= 0
     goal = max(ratios) <= GOAL_RATIO and all_ok and cost_ok
     return {
@@ -168,11 +168,12 @@ def choices_table(groups: dict[str, list[dict]]) -> pd.DataFrame:
                 continue
             grid = sorted(float(value) for value in choice["val_top5_score"])
             chosen = choice["chosen"]
-            place = (
-                "inside"
-                if grid[0] < chosen < grid[-1] or chosen == 0
-                else ("upper end" if chosen == grid[-1] else "lower end")
-            )
+            if len(grid) == 1:
+                place = "the only value"
+            elif grid[0] < chosen < grid[-1] or chosen == 0:
+                place = "inside"
+            else:
+                place = "upper end" if chosen == grid[-1] else "lower end"
             scores = choice["val_top5_score"]
             records.append({
                 "fold": fold, "seed": record["summary"]["setup"]["seed"],
@@ -188,34 +189,32 @@ def choices_table(groups: dict[str, list[dict]]) -> pd.DataFrame:
 def explore_table(records: list[dict]) -> pd.DataFrame:
     """The forms of ``weighted`` and the students of ``distill`` tried on validation
     before the study (``explore`` records): each one's validation Top 5 % score (a form's
-    at its chosen value), and which of each family the study keeps: the lowest score."""
+    at its chosen value), and which of each stage the study keeps: the lowest score of its
+    fold and seed (validation scores compare on one split alone)."""
     rows = []
     for record in records:
+        seed, name = record["summary"]["setup"]["seed"], Path(record["path"]).name
         for fold, files in record["beyond"].items():
-            if "weighted.json" in files:
-                choice = files["weighted.json"]
-                chosen = f"{PARAMETERS[choice['form']]} = {choice['chosen']:g}"
-                score = choice["val_top5_score"][str(float(choice["chosen"]))]
-                rows.append(("weighted", f"form {choice['form']}", chosen, score, fold, record))
-            for name in sorted(files):
-                if name.startswith("distilled_"):
-                    score = files[name]["val_top5_score"]
-                    student = name.removeprefix("distilled_").removesuffix(".json")
-                    rows.append(("distill", f"student {student}", "–", score, fold, record))
-    best = {}
-    for family, _, _, score, _, _ in rows:
-        best[family] = min(score, best.get(family, score))
-    return pd.DataFrame.from_records(
-        [
-            {
-                "stage": family, "variant": variant, "chosen": chosen,
-                "val Top 5 % score": f"{score:.3f}", "fold": fold,
-                "seed": record["summary"]["setup"]["seed"], "record": Path(record["path"]).name,
-                "kept": "yes" if score == best[family] else "no",
-            }
-            for family, variant, chosen, score, fold, record in rows
-        ]
-    )  # fmt: skip
+            where = {"fold": fold, "seed": seed, "record": name}
+            if choice := files.get("weighted.json"):
+                rows.append({
+                    "stage": "weighted", "variant": f"form {choice['form']}",
+                    "chosen": f"{PARAMETERS[choice['form']]} = {choice['chosen']:g}",
+                    "score": choice["val_top5_score"][str(float(choice["chosen"]))], **where,
+                })  # fmt: skip
+            for file in sorted(f for f in files if f.startswith("distilled_")):
+                student = file.removeprefix("distilled_").removesuffix(".json")
+                rows.append({
+                    "stage": "distill", "variant": f"student {student}", "chosen": "–",
+                    "score": files[file]["val_top5_score"], **where,
+                })  # fmt: skip
+    table = pd.DataFrame.from_records(rows)
+    if table.empty:
+        return table
+    lowest = table.groupby(["stage", "fold", "seed"])["score"].transform("min")
+    table["kept"] = (table["score"] == lowest).map({True: "yes", False: "no"})
+    table["score"] = table["score"].map(lambda score: f"{score:.3f}")
+    return table.rename(columns={"score": "val Top 5 % score"})
 
 
 def table4_page(

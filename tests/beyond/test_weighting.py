@@ -35,6 +35,9 @@ def test_the_top_form_boosts_the_hardest_percent_and_at_least_one():
     assert top_weights(difficulty, 20.0, 3.0).tolist() == [1, 1, 4, 1, 1, 1, 4, 1, 1, 1]
     assert top_weights(difficulty, 1.0, 3.0).tolist() == [1, 1, 4, 1, 1, 1, 1, 1, 1, 1]
     assert top_weights(difficulty, 20.0, 0.0).tolist() == [1.0] * 10  # no boost: plain EWTA
+    many = torch.rand(37796, generator=torch.Generator().manual_seed(0))
+    boosted = torch.nonzero(top_weights(many, 1.0, 3.0) > 1).flatten()
+    assert torch.equal(boosted.sort().values, tail_indices(many, 1).sort().values)  # 377
 
 
 def test_the_focal_form_weighs_each_sample_by_its_own_loss_share(hotel):

@@ -132,6 +132,9 @@ def test_the_choices_say_where_each_chosen_value_lies_in_its_grid():
     assert choices.loc[2, "in the grid"] == "inside"  # 0: the plain loss, the control
     assert choices.loc[0, "val Top 5 % score per value"] == "0: 2.000, 3: 1.900, 30: 1.800"
     assert choices.loc[0, "parameter"] == "β"
+    single = _record(0)
+    single["beyond"]["univ"]["weighted.json"]["val_top5_score"] = {"3.0": 1.9}
+    assert choices_table({"univ": [single]}).iloc[0]["in the grid"] == "the only value"
 
 
 def test_the_exploration_keeps_the_lowest_validation_score_of_each_stage():
@@ -151,3 +154,12 @@ def test_the_exploration_keeps_the_lowest_validation_score_of_each_stage():
     )
     assert table.loc["student seed_ensemble", "kept"] == "yes"
     assert table.loc["student ensemble", "kept"] == "no"
+    other_seed = _record(1)  # its own split of scores: its best form is kept apart
+    other_seed["beyond"]["univ"]["weighted.json"]["chosen"] = 30.0  # score 1.8, above 1.5
+    kept = explore_table([percentile, top, other_seed]).set_index(["variant", "seed"])["kept"]
+    assert kept["form top", 0] == "yes" and kept["form percentile", 1] == "yes"
+
+
+def test_without_ewta_s_cost_no_method_reaches_the_goal():
+    table = table4({"univ": [_record(0)]}, {"weighted": 1000.0}, 0, NAMES).set_index("method")
+    assert table.loc["EWTA, difficulty-weighted loss (IV a)", "goal"] == "no"
