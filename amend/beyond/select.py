@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import torch
 
 from amend.metrics import tail_table
@@ -16,5 +18,9 @@ def tail_score(ade: torch.Tensor, fde: torch.Tensor, difficulty: torch.Tensor) -
 
 
 def best(scores: dict[float, float]) -> float:
-    """The candidate with the lowest score (ties: the first listed)."""
-    return min(scores, key=scores.__getitem__)
+    """The candidate with the lowest score (ties: the first listed); a score that is not a
+    finite number (a training that diverged) never wins."""
+    finite = {candidate: score for candidate, score in scores.items() if math.isfinite(score)}
+    if not finite:
+        raise ValueError(f"no candidate has a finite validation score: {scores}")
+    return min(finite, key=finite.__getitem__)

@@ -30,6 +30,14 @@ def test_the_choice_is_the_lowest_validation_tail_score_first_listed_on_ties():
     assert best({1.0: 0.5, 3.0: 0.4, 5.0: 0.4}) == 3.0
 
 
+def test_a_diverged_candidate_never_wins_and_all_diverged_is_an_error():
+    nan = float("nan")
+    assert best({0.0: nan, 1.0: 0.5, 3.0: 0.4}) == 3.0  # min() alone would keep the first NaN
+    assert best({1.0: 0.5, 3.0: nan}) == 1.0
+    with pytest.raises(ValueError, match="no candidate has a finite validation score"):
+        best({1.0: nan, 3.0: float("inf")})
+
+
 def test_the_top_form_boosts_the_hardest_percent_and_at_least_one():
     difficulty = torch.tensor([5.0, 1.0, 9.0, 3.0, 7.0, 2.0, 8.0, 4.0, 6.0, 0.0])
     assert top_weights(difficulty, 20.0, 3.0).tolist() == [1, 1, 4, 1, 1, 1, 4, 1, 1, 1]
