@@ -1,11 +1,12 @@
-# `make reproduce` runs the whole pipeline, `make test` the whole test suite; each
-# first creates .venv/ and installs the project into it (again when pyproject.toml changes).
+# `make reproduce` runs the whole pipeline, `make test` the test suite but its `slow`
+# end-to-end tests (CI), `make test-all` all of it; each first creates .venv/ and installs
+# the project into it (again when pyproject.toml changes).
 VENV := .venv
 export PATH := $(CURDIR)/$(VENV)/bin:$(PATH)
 export MLFLOW_DISABLE_TELEMETRY := true
 export DVC_NO_ANALYTICS := true
 
-.PHONY: setup reproduce fold readme mlflow experiment grid sweep seeds beyond legacy basis-trajectory test lint
+.PHONY: setup reproduce fold readme mlflow experiment grid sweep seeds beyond legacy basis-trajectory test test-all lint
 
 $(VENV)/.installed: pyproject.toml
 	python3 -m venv $(VENV)
@@ -105,6 +106,9 @@ basis-trajectory:
 	$(MAKE) experiment NAME=basis-trajectory SET="-S cluster.basis=trajectory" INTO=table2
 
 test: setup
+	pytest -m "not slow"
+
+test-all: setup
 	pytest
 
 lint: setup

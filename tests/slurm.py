@@ -1,8 +1,8 @@
 """A real single-node SLURM (Debian's slurmctld, slurmd and munge) for the grid tests.
 
 Its configuration, state and logs live in a temporary folder; the daemons listen on free
-ports of 127.0.0.1 and are stopped afterwards. ``.ci/run`` installs the packages; it
-needs root, as a cluster's daemons do.
+ports of 127.0.0.1 and are stopped afterwards. It needs the packages
+(``apt-get install slurmctld slurmd slurm-client munge``) and root, as a cluster's daemons do.
 """
 
 from __future__ import annotations

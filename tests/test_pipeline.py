@@ -23,7 +23,6 @@ from mlflow.tracking import MlflowClient  # noqa: E402
 from tests.pipeline import DVC, VENV_BIN, check, execute, mlflow_runs, table_page  # noqa: E402
 
 
-@pytest.mark.slow
 def test_fold_split_outputs(reproduced: dict) -> None:
     root = reproduced["root"]
     raw = [p for p in (root / "data" / "raw").rglob("*") if p.is_file()]
@@ -45,7 +44,6 @@ def test_fold_split_outputs(reproduced: dict) -> None:
     np.testing.assert_allclose(index["difficulty"], difficulty, rtol=1e-6, atol=1e-7)
 
 
-@pytest.mark.slow
 def test_fold_split_runs_are_tracked(reproduced: dict) -> None:
     runs = mlflow_runs(reproduced["uri"])
     parents = [r for r in runs if r.data.tags.get("amend.role") == "pipeline"]
@@ -64,7 +62,6 @@ def test_fold_split_runs_are_tracked(reproduced: dict) -> None:
     assert children["fetch"].data.metrics["n_files"] == 24
 
 
-@pytest.mark.slow
 def test_a_second_repro_runs_nothing(reproduced: dict) -> None:
     root, env, uri = reproduced["root"], reproduced["env"], reproduced["uri"]
     before = len(mlflow_runs(uri))
@@ -75,7 +72,6 @@ def test_a_second_repro_runs_nothing(reproduced: dict) -> None:
     assert len(mlflow_runs(uri)) == before
 
 
-@pytest.mark.slow
 def test_invalid_params_stop_the_stage_before_any_output(reproduced: dict) -> None:
     root, env, uri = reproduced["root"], reproduced["env"], reproduced["uri"]
     params_path = root / "params.yaml"
