@@ -83,12 +83,18 @@ def read_csv(path: Path) -> pd.DataFrame:
     return pd.read_csv(path)
 
 
+def save_torch(path: Path, state: dict) -> None:
+    """``torch.save`` through a file handle: given a path, torch names the archive's folder
+    after the (temporary) file, so equal states would be other bytes at each write."""
+    with atomic_path(path) as tmp, tmp.open("wb") as handle:
+        torch.save(state, handle)
+
+
 def save_checkpoint(path: Path, state_dict: dict, config: dict) -> None:
     """``{"state_dict", "config"}``: weights (as CPU tensors, so they load on any device)
     and the config to rebuild the model."""
     weights = {key: value.cpu() for key, value in state_dict.items()}
-    with atomic_path(path) as tmp:
-        torch.save({"state_dict": weights, "config": config}, tmp)
+    save_torch(path, {"state_dict": weights, "config": config})
 
 
 def load_checkpoint(path: Path) -> dict:

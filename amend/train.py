@@ -34,7 +34,7 @@ from tqdm import tqdm
 from amend.config.train import TrainConfig
 from amend.data.batches import Batch, augment, batches
 from amend.errors import InputError
-from amend.io import atomic_path, load_checkpoint
+from amend.io import load_checkpoint, save_torch
 from amend.metrics import min_ade_fde
 
 log = logging.getLogger(__name__)
@@ -317,5 +317,4 @@ def _save(
         "rng": torch.get_rng_state(),
         "progress": {**vars(progress), "history": [asdict(e) for e in progress.history]},
     }
-    with atomic_path(path) as tmp:
-        torch.save(state, tmp)
+    save_torch(path, state)

@@ -14,10 +14,12 @@ import torch
 from amend.io import (
     atomic_path,
     load_arrays,
+    load_checkpoint,
     load_errors,
     read_csv,
     read_json,
     save_arrays,
+    save_checkpoint,
     save_errors,
     write_csv,
     write_json,
@@ -37,6 +39,19 @@ def test_arrays_round_trip(tmp_path: Path) -> None:
     for key, value in arrays.items():
         assert loaded[key].dtype == value.dtype
         np.testing.assert_array_equal(loaded[key], value)
+
+
+def test_equal_checkpoints_are_equal_bytes_whatever_their_names(tmp_path: Path) -> None:
+    # DVC compares outputs by their bytes: the same weights written twice (each through a
+    # temporary name of its own) must be the same file, or every later stage re-runs
+    weights = {"w": torch.arange(6.0).reshape(2, 3), "b": torch.zeros(3)}
+    paths = [tmp_path / "a.pt", tmp_path / "sub" / "b.pt"]
+    for path in paths:
+        save_checkpoint(path, weights, {"name": "x"})
+    assert paths[0].read_bytes() == paths[1].read_bytes()
+    loaded = load_checkpoint(paths[1])
+    assert loaded["config"] == {"name": "x"}
+    assert torch.equal(loaded["state_dict"]["w"], weights["w"])
 
 
 def test_object_arrays_are_never_unpickled(tmp_path: Path) -> None:
