@@ -8,8 +8,8 @@ Only the variable ``AMEND_KERNELS`` is read here: ``native`` leaves the three li
 the CPU's own choice (benchmarks/train_speed.py ``--kernels`` compares the two).
 
 MKL documents its AVX2 branch for Intel CPUs and runs its AUTO branch (fixed cache sizes,
-deterministic reductions) on others; COMPATIBLE, its one cross-vendor branch, halves the
-backbone's training speed (docs/speed.md).
+deterministic reductions) on others; COMPATIBLE, its one cross-vendor branch, trains the
+backbone at about 0.6× the speed (docs/method.md).
 """
 
 from __future__ import annotations
