@@ -50,12 +50,14 @@ experiment: setup
 	dvc repro -s report
 	python -m amend.cli.readme
 
-# `make grid GRID=grids/study.yaml [CLUSTER=slurm] [WORKERS=N]`: every experiment of a grid
-# file as a task on Dask (amend/grid/), each in a clone of HEAD against this DVC cache, all
-# logging to one MLflow server; each finished one is recorded; then the report and README.
+# `make grid GRID=grids/study.yaml [CLUSTER=slurm] [WORKERS=N] [ONLY="beyond-eth-*"]`: every
+# experiment of a grid file (or those ONLY's patterns name) as a task on Dask (amend/grid/),
+# each in a clone of HEAD against this DVC cache, all logging to one MLflow server; each
+# finished one is recorded; then the report and README.
 grid: setup
 	test -n "$(GRID)" || { echo "make grid needs GRID=<grid file>"; exit 1; }
-	python -m amend.grid $(GRID) --cluster $(or $(CLUSTER),local) $(if $(WORKERS),--workers $(WORKERS))
+	python -m amend.grid $(GRID) --cluster $(or $(CLUSTER),local) $(if $(WORKERS),--workers $(WORKERS)) \
+		$(if $(ONLY),--only $(foreach p,$(ONLY),'$(p)'))
 	dvc repro -s report
 	python -m amend.cli.readme
 
