@@ -89,13 +89,16 @@ def _stage_process(root: Path, stage: str) -> int | None:
     return None
 
 
-def _start(committed: dict, name: str, cluster: str, env: dict) -> subprocess.Popen:
+def _start(
+    committed: dict, name: str, cluster: str, env: dict, background: bool = False
+) -> subprocess.Popen:
     path = committed["files"] / f"{name}.yaml"
     path.write_text(yaml.safe_dump(_grid(name)))
     command = [sys.executable, "-m", "amend.grid", str(path), "--cluster", cluster]
     out = (committed["files"] / f"{name}.out").open("w")
-    # as a terminal's foreground job: a session of its own, whose whole group Ctrl-C
-    # signals, and SIGINT not ignored (as it is when the tests run in a background job)
+    # as a terminal's job: a session of its own, whose whole group Ctrl-C signals; SIGINT
+    # not ignored in the foreground, ignored in the background (``make grid &``)
+    disposition = signal.SIG_IGN if background else signal.SIG_DFL
     return subprocess.Popen(
         command,
         cwd=committed["root"],
@@ -104,7 +107,7 @@ def _start(committed: dict, name: str, cluster: str, env: dict) -> subprocess.Po
         stderr=subprocess.STDOUT,
         text=True,
         start_new_session=True,
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+        preexec_fn=lambda: signal.signal(signal.SIGINT, disposition),
     )
 
 
@@ -184,20 +187,47 @@ def _wait_for_stage(root: Path, stage: str, grid: subprocess.Popen) -> int:
     return pid
 
 
+def _processes(marker: str) -> list[int]:
+    """The processes whose command line holds ``marker``."""
+    found = []
+    for proc in Path("/proc").iterdir():
+        try:
+            if proc.name.isdigit() and marker in (proc / "cmdline").read_bytes().decode():
+                found.append(int(proc.name))
+        except (FileNotFoundError, PermissionError, ProcessLookupError):
+            continue
+    return found
+
+
 @pytest.mark.slow
-def test_ctrl_c_stops_a_grid_and_records_nothing(committed: dict) -> None:
+@pytest.mark.parametrize("background", [False, True], ids=["ctrl-c", "kill"])
+def test_an_interrupted_grid_stops_at_once_and_records_nothing(
+    committed: dict, background: bool
+) -> None:
+    """Ctrl-C on a grid in the foreground, SIGTERM on one in the background (which ignores
+    Ctrl-C as a whole): the running experiments are cancelled, not failed and retried, their
+    stages end, the MLflow server ends after them, and nothing is recorded."""
     root = committed["root"]
-    grid = _start(committed, "interrupted", "local", committed["env"])
+    name = "killed" if background else "interrupted"
+    grid = _start(committed, name, "local", committed["env"], background)
     stage = _wait_for_stage(root, "evaluate", grid)  # the local grid's experts are cached
     os.killpg(grid.pid, signal.SIGINT)
+    if background:
+        time.sleep(1)
+        assert grid.poll() is None and Path(f"/proc/{stage}").exists(), "Ctrl-C stopped a part"
+        grid.send_signal(signal.SIGTERM)
     assert grid.wait(120) != 0
-    assert "interrupted" in (committed["files"] / "interrupted.out").read_text()
+    assert "interrupted" in (committed["files"] / f"{name}.out").read_text()
     deadline = time.monotonic() + 30
-    while Path(f"/proc/{stage}").exists():
-        assert time.monotonic() < deadline, "the pretraining went on after Ctrl-C"
+    server = f"sqlite:///{root / 'mlflow.db'}"
+    while Path(f"/proc/{stage}").exists() or _processes(server):
+        assert time.monotonic() < deadline, "the stage or the MLflow server went on"
         time.sleep(0.2)
-    assert not list((root / "experiments").glob("*interrupted*"))
-    assert not (root / ".dvc/tmp/grid/interrupted/clones").exists()
+    logs = root / f".dvc/tmp/grid/{name}/logs"
+    started = [p for p in logs.iterdir() if "-alpha" in p.name]
+    assert started and all(p.read_text().count(f"--- {p.stem} on ") == 1 for p in started)
+    assert not list((root / "experiments").glob(f"*{name}*"))
+    assert not (root / f".dvc/tmp/grid/{name}/clones").exists()
 
 
 @pytest.fixture(scope="module")

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import signal
 import sys
 from pathlib import Path
 
@@ -34,7 +35,15 @@ def _flags(args: argparse.Namespace) -> dict:
     return {"local": local, "slurm": slurm}
 
 
+def _interrupt(signum: int, frame: object) -> None:
+    """SIGTERM (``kill PID``, for a grid in the background, which ignores Ctrl-C's SIGINT)
+    stops the grid as Ctrl-C does; a second one ends it at once."""
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    raise KeyboardInterrupt
+
+
 def main() -> None:
+    signal.signal(signal.SIGTERM, _interrupt)
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("grid", type=Path)
     parser.add_argument("--cluster", choices=["local", "slurm"], default="local")

@@ -3,8 +3,9 @@
 First the grid's shared stages (``shared_phases``), then every experiment, each in its
 own clone against the project's DVC cache (``amend.grid.task``), every stage logging to
 one MLflow tracking server. A finished experiment is exported (``amend.export``) as
-soon as it ends, in this process alone, so a record is written once and whole; Ctrl-C
-cancels the rest and stops the cluster.
+soon as it ends, in this process alone, so a record is written once and whole. Ctrl-C
+(or SIGTERM) cancels the rest and stops the cluster, whose workers take the stages they
+run along (``amend.grid.supervise``), and then the MLflow server.
 """
 
 from __future__ import annotations
@@ -192,30 +193,30 @@ def run_grid(
         with environment(tracking):
             experiment_id(uri, load_params(root / "params.yaml").tracking.experiment, root)
         space = Workspace(root, commit, Path(cache), workdir, tracking)
-        with dask_cluster(cluster, grid, workdir) as dask, Client(dask) as client:
+        failures = []
+        try:
+            with dask_cluster(cluster, grid, workdir) as dask, Client(dask) as client:
 
-            def submit(shared: bool) -> Callable:
-                return lambda task: client.submit(
-                    run_task,
-                    task,
-                    space,
-                    revs.get(bases.get(task.name)),
-                    shared,
-                    key=task.name,
-                    pure=False,
-                    retries=grid.retries,
-                    resources=RESOURCE,
-                )
+                def submit(shared: bool) -> Callable:
+                    return lambda task: client.submit(
+                        run_task,
+                        task,
+                        space,
+                        revs.get(bases.get(task.name)),
+                        shared,
+                        key=task.name,
+                        pure=False,
+                        retries=grid.retries,
+                        resources=RESOURCE,
+                    )
 
-            failures = []
-            try:
                 for stage, phase in zip(grid.shared, phases, strict=True):
                     failures += run_tasks(
                         client, phase, submit(True), f"shared {stage}", shared_done
                     )
                 failures += run_tasks(client, tasks, submit(False), grid.name, record)
-            finally:
-                shutil.rmtree(workdir / "clones", ignore_errors=True)  # a killed task's
-                for name in revs:
-                    subprocess.run(["git", "update-ref", "-d", f"{SHARED_REFS}/{name}"], cwd=root)
+        finally:  # once the workers are gone: the clones of tasks they were running
+            shutil.rmtree(workdir / "clones", ignore_errors=True)
+            for name in revs:
+                subprocess.run(["git", "update-ref", "-d", f"{SHARED_REFS}/{name}"], cwd=root)
     return results, failures

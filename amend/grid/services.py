@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import os
 import secrets
+import signal
 import socket
 import subprocess
 import sys
@@ -20,6 +21,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from amend.grid.spec import Grid, GridError
+from amend.grid.supervise import wrapped
 
 if TYPE_CHECKING:
     from distributed.security import Security
@@ -57,6 +59,17 @@ def security(grid: Grid, kind: str) -> Security:
 
 
 @contextmanager
+def _ignoring_sigint() -> Iterator[None]:
+    """SIGINT ignored in the block, so processes started in it (a LocalCluster's workers, in
+    the terminal's process group) inherit that; afterwards the handler as it was."""
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+@contextmanager
 def dask_cluster(kind: str, grid: Grid, workdir: Path) -> Iterator[object]:
     """A ``distributed.LocalCluster`` (on loopback) or a ``dask_jobqueue.SLURMCluster``
     (job logs in ``workdir/slurm``), over TLS (``security``). The worker's copy of a
@@ -65,16 +78,17 @@ def dask_cluster(kind: str, grid: Grid, workdir: Path) -> Iterator[object]:
     if kind == "local":
         from distributed import LocalCluster
 
-        cluster = LocalCluster(
-            n_workers=grid.local.workers,
-            threads_per_worker=1,
-            processes=True,
-            memory_limit=grid.local.memory,
-            host="127.0.0.1",
-            dashboard_address=None,
-            resources=RESOURCE,
-            security=security(grid, kind),
-        )
+        with _ignoring_sigint():  # Ctrl-C is the grid's: it stops the workers in turn
+            cluster = LocalCluster(
+                n_workers=grid.local.workers,
+                threads_per_worker=1,
+                processes=True,
+                memory_limit=grid.local.memory,
+                host="127.0.0.1",
+                dashboard_address=None,
+                resources=RESOURCE,
+                security=security(grid, kind),
+            )
     elif kind == "slurm":
         from dask_jobqueue import SLURMCluster
 
@@ -157,8 +171,9 @@ def mlflow_server(store: Path, artifacts: Path, workdir: Path, host: str) -> Ite
         # without its job runner: a dozen consumer processes that take the CPUs for a minute
         "MLFLOW_SERVER_ENABLE_JOB_EXECUTION": "false",
     }
-    with log.open("ab") as out:
-        server = subprocess.Popen(command, stdout=out, stderr=subprocess.STDOUT, env=env)
+    # under amend.grid.supervise, in a session of its own: the terminal's Ctrl-C leaves it
+    # up for the stages that end their runs as the grid stops, and it ends with the grid
+    server = subprocess.Popen(wrapped(command, log), env=env, start_new_session=True)
     try:
         deadline = time.monotonic() + SERVER_START_S
         while not _healthy(uri):

@@ -73,6 +73,19 @@ def supervise(command: list[str], log: Path) -> int:
     return code
 
 
+def wrapped(command: list[str], log: Path) -> list[str]:
+    """``command`` under this module, tied to the calling process, its output to ``log``."""
+    return [
+        sys.executable,
+        "-m",
+        "amend.grid.supervise",
+        str(os.getpid()),
+        str(log),
+        "--",
+        *command,
+    ]
+
+
 def main() -> None:
     parent, log, separator, *command = sys.argv[1:]
     if separator != "--" or not command:

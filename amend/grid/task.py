@@ -23,6 +23,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 
 from amend.grid.spec import Task
+from amend.grid.supervise import wrapped
 
 LOG_TAIL = 30  # lines of a failed task's log in its error
 SHARED_REFS = "refs/amend-grid"  # the shared tasks' commits, while the grid runs
@@ -119,6 +120,9 @@ def _clone(space: Workspace, clone: Path, base: str | None) -> None:
 
 
 def _supervised(command: list[str], cwd: Path, log: Path, env: dict[str, str]) -> int:
-    """``command`` under ``amend.grid.supervise``: it ends when this worker does."""
-    wrapper = [sys.executable, "-m", "amend.grid.supervise", str(os.getpid()), str(log), "--"]
-    return subprocess.run([*wrapper, *command], cwd=cwd, env=env).returncode
+    """``command`` under ``amend.grid.supervise``: it ends when this worker does. In a
+    session of its own: the terminal's Ctrl-C is the grid's, which stops it by stopping the
+    workers, so an interrupted experiment is cancelled rather than failed and retried."""
+    return subprocess.run(
+        wrapped(command, log), cwd=cwd, env=env, start_new_session=True
+    ).returncode
