@@ -76,17 +76,18 @@ def _ancestor(pid: int, marker: str) -> int | None:
     return None
 
 
-def _stage_process(root: Path, stage: str) -> int | None:
-    """A running ``python -m stages.<stage>`` in one of the grid's clones."""
+def _processes(holding: str, working_in: Path) -> list[int]:
+    """The processes working in ``working_in`` whose command line holds ``holding``."""
+    found = []
     for proc in Path("/proc").iterdir():
         try:
-            cmdline = (proc / "cmdline").read_bytes().decode()
-            cwd = os.readlink(proc / "cwd")
-        except (FileNotFoundError, PermissionError, ProcessLookupError, NotADirectoryError):
+            cmdline = (proc / "cmdline").read_bytes().decode(errors="replace")
+            cwd = Path(os.readlink(proc / "cwd"))
+        except OSError:  # gone, or not a process
             continue
-        if f"stages.{stage}" in cmdline and cwd.startswith(str(root / ".dvc/tmp/grid")):
-            return int(proc.name)
-    return None
+        if proc.name.isdigit() and holding in cmdline and cwd.is_relative_to(working_in):
+            found.append(int(proc.name))
+    return found
 
 
 def _start(
@@ -113,7 +114,7 @@ def _start(
 
 def _kill_a_worker_mid_task(root: Path, grid: subprocess.Popen) -> int:
     """SIGKILL the Dask worker training experts; returns the stage's pid."""
-    stage = _wait_for_stage(root, "experts", grid)
+    stage = _wait_for_stage(root, "local", "experts", grid)
     supervisor = _ancestor(stage, "amend.grid.supervise")
     worker = _ancestor(supervisor, "multiprocessing")
     assert worker is not None and _ancestor(worker, "amend.grid") == grid.pid
@@ -179,24 +180,13 @@ def test_a_grid_on_a_local_cluster_survives_a_killed_worker(committed: dict) -> 
     _check_grid(committed, "local", grid.wait(900))
 
 
-def _wait_for_stage(root: Path, stage: str, grid: subprocess.Popen) -> int:
+def _wait_for_stage(root: Path, name: str, stage: str, grid: subprocess.Popen) -> int:
+    """A running ``python -m stages.<stage>`` in one of grid ``name``'s clones."""
     deadline = time.monotonic() + 600
-    while (pid := _stage_process(root, stage)) is None:
+    while not (found := _processes(f"stages.{stage}", root / ".dvc/tmp/grid" / name)):
         assert grid.poll() is None and time.monotonic() < deadline, f"no {stage} ran"
         time.sleep(0.2)
-    return pid
-
-
-def _processes(marker: str) -> list[int]:
-    """The processes whose command line holds ``marker``."""
-    found = []
-    for proc in Path("/proc").iterdir():
-        try:
-            if proc.name.isdigit() and marker in (proc / "cmdline").read_bytes().decode():
-                found.append(int(proc.name))
-        except (FileNotFoundError, PermissionError, ProcessLookupError):
-            continue
-    return found
+    return found[0]
 
 
 @pytest.mark.slow
@@ -206,26 +196,35 @@ def test_an_interrupted_grid_stops_at_once_and_records_nothing(
 ) -> None:
     """Ctrl-C on a grid in the foreground, SIGTERM on one in the background (which ignores
     Ctrl-C as a whole): the running experiments are cancelled, not failed and retried, their
-    stages end, the MLflow server ends after them, and nothing is recorded."""
+    stages end their MLflow runs, the server stops, and nothing is recorded."""
     root = committed["root"]
     name = "killed" if background else "interrupted"
     grid = _start(committed, name, "local", committed["env"], background)
-    stage = _wait_for_stage(root, "evaluate", grid)  # the local grid's experts are cached
+    stage = _wait_for_stage(root, name, "evaluate", grid)  # the local grid's experts are cached
     os.killpg(grid.pid, signal.SIGINT)
     if background:
-        time.sleep(1)
+        time.sleep(1)  # the tiny evaluate takes longer than that
         assert grid.poll() is None and Path(f"/proc/{stage}").exists(), "Ctrl-C stopped a part"
         grid.send_signal(signal.SIGTERM)
     assert grid.wait(120) != 0
-    assert "interrupted" in (committed["files"] / f"{name}.out").read_text()
-    deadline = time.monotonic() + 30
-    server = f"sqlite:///{root / 'mlflow.db'}"
-    while Path(f"/proc/{stage}").exists() or _processes(server):
-        assert time.monotonic() < deadline, "the stage or the MLflow server went on"
-        time.sleep(0.2)
+    out = (committed["files"] / f"{name}.out").read_text()
+    assert "interrupted" in out
+    assert not _processes("", root / ".dvc/tmp/grid" / name)  # supervisors, dvc, stages
+    uri = re.search(r"MLflow on (\S+): ", out)[1]
+    with pytest.raises(OSError):
+        urllib.request.urlopen(f"{uri}/health", timeout=5)
     logs = root / f".dvc/tmp/grid/{name}/logs"
     started = [p for p in logs.iterdir() if "-alpha" in p.name]
     assert started and all(p.read_text().count(f"--- {p.stem} on ") == 1 for p in started)
+    runs = mlflow_runs(f"sqlite:///{root / 'mlflow.db'}")
+    assert (
+        not [  # the stopped stages ended theirs while the server was up
+            r.info.run_name
+            for r in runs
+            if r.data.tags.get("amend.dvc_exp", "").startswith(f"{name}-")
+            and r.info.status == "RUNNING"
+        ]
+    )
     assert not list((root / "experiments").glob(f"*{name}*"))
     assert not (root / f".dvc/tmp/grid/{name}/clones").exists()
 

@@ -35,15 +35,22 @@ def _flags(args: argparse.Namespace) -> dict:
     return {"local": local, "slurm": slurm}
 
 
+STOPS = (signal.SIGINT, signal.SIGTERM)  # Ctrl-C; ``kill PID``, for a grid in the background
+
+
 def _interrupt(signum: int, frame: object) -> None:
-    """SIGTERM (``kill PID``, for a grid in the background, which ignores Ctrl-C's SIGINT)
-    stops the grid as Ctrl-C does; a second one ends it at once."""
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    """The first stop signal stops the grid in order (``run_grid``); a second one, while it
+    does, ends it at once. A signal ignored at the start (SIGINT in the background) stays so."""
+    for stop in STOPS:
+        if signal.getsignal(stop) is _interrupt:
+            signal.signal(stop, signal.SIG_DFL)
     raise KeyboardInterrupt
 
 
 def main() -> None:
-    signal.signal(signal.SIGTERM, _interrupt)
+    for stop in STOPS:
+        if signal.getsignal(stop) is not signal.SIG_IGN:
+            signal.signal(stop, _interrupt)
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("grid", type=Path)
     parser.add_argument("--cluster", choices=["local", "slurm"], default="local")

@@ -5,7 +5,7 @@ own clone against the project's DVC cache (``amend.grid.task``), every stage log
 one MLflow tracking server. A finished experiment is exported (``amend.export``) as
 soon as it ends, in this process alone, so a record is written once and whole. Ctrl-C
 (or SIGTERM) cancels the rest and stops the cluster, whose workers take the stages they
-run along (``amend.grid.supervise``), and then the MLflow server.
+run along (``amend.grid.supervise``); once those have ended, the MLflow server stops.
 """
 
 from __future__ import annotations
@@ -27,12 +27,14 @@ from tqdm import tqdm
 from amend.config.params import parse_params
 from amend.errors import InputError
 from amend.export import EXPERIMENTS, export
-from amend.grid.services import LOGIN, RESOURCE, dask_cluster, mlflow_server
+from amend.grid.services import LOGIN, RESOURCE, LeaveCtrlCToTheGrid, dask_cluster, mlflow_server
 from amend.grid.spec import Grid, GridError, Task, expand, groups, shared_phases
+from amend.grid.supervise import GRACE_S
 from amend.grid.task import SHARED_REFS, Workspace, run_task
 from amend.records import add_to_index
 
 POLL_S = 1.0
+STOP_WAIT_S = 2 * GRACE_S + 5  # a supervisor's SIGTERM, then its SIGKILL
 
 
 def baseline(root: Path) -> str:
@@ -196,6 +198,7 @@ def run_grid(
         failures = []
         try:
             with dask_cluster(cluster, grid, workdir) as dask, Client(dask) as client:
+                client.register_plugin(LeaveCtrlCToTheGrid())
 
                 def submit(shared: bool) -> Callable:
                     return lambda task: client.submit(
@@ -215,8 +218,29 @@ def run_grid(
                         client, phase, submit(True), f"shared {stage}", shared_done
                     )
                 failures += run_tasks(client, tasks, submit(False), grid.name, record)
-        finally:  # once the workers are gone: the clones of tasks they were running
+        finally:  # the workers are gone; their cancelled tasks' stages end, then the server
+            _wait_until_left(workdir / "clones", STOP_WAIT_S)
             shutil.rmtree(workdir / "clones", ignore_errors=True)
-            for name in revs:
-                subprocess.run(["git", "update-ref", "-d", f"{SHARED_REFS}/{name}"], cwd=root)
+            for task in (task for phase in phases for task in phase):
+                subprocess.run(["git", "update-ref", "-d", f"{SHARED_REFS}/{task.name}"], cwd=root)
     return results, failures
+
+
+def _wait_until_left(folder: Path, timeout_s: float) -> None:
+    """Until no process of this machine works in ``folder``: the ``dvc`` and stages of tasks
+    cancelled with their worker, which their supervisors end (ending their MLflow runs as
+    KILLED while the server is still up); ``timeout_s`` at most."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline and any(_working_in(folder)):
+        time.sleep(0.2)
+
+
+def _working_in(folder: Path) -> Iterator[int]:
+    """The processes whose working directory lies in ``folder``."""
+    for proc in Path("/proc").iterdir():
+        try:
+            cwd = Path(os.readlink(proc / "cwd"))
+        except OSError:  # not a process, gone, or another user's
+            continue
+        if proc.name.isdigit() and cwd.is_relative_to(folder):
+            yield int(proc.name)

@@ -20,6 +20,8 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from distributed.diagnostics.plugin import WorkerPlugin
+
 from amend.grid.spec import Grid, GridError
 from amend.grid.supervise import wrapped
 
@@ -58,15 +60,13 @@ def security(grid: Grid, kind: str) -> Security:
     return Security(require_encryption=True, tls_ca_file=str(tls.ca_file.resolve()), **files)
 
 
-@contextmanager
-def _ignoring_sigint() -> Iterator[None]:
-    """SIGINT ignored in the block, so processes started in it (a LocalCluster's workers, in
-    the terminal's process group) inherit that; afterwards the handler as it was."""
-    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGINT, previous)
+class LeaveCtrlCToTheGrid(WorkerPlugin):
+    """On every worker, restarted ones too: SIGINT ignored. A LocalCluster's workers are in
+    the terminal's process group, and Ctrl-C is the grid's: it cancels their tasks and stops
+    them in turn, where a worker that Ctrl-C ended would see its task rescheduled."""
+
+    def setup(self, worker: object) -> None:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)  # a worker's event loop: its main thread
 
 
 @contextmanager
@@ -78,17 +78,16 @@ def dask_cluster(kind: str, grid: Grid, workdir: Path) -> Iterator[object]:
     if kind == "local":
         from distributed import LocalCluster
 
-        with _ignoring_sigint():  # Ctrl-C is the grid's: it stops the workers in turn
-            cluster = LocalCluster(
-                n_workers=grid.local.workers,
-                threads_per_worker=1,
-                processes=True,
-                memory_limit=grid.local.memory,
-                host="127.0.0.1",
-                dashboard_address=None,
-                resources=RESOURCE,
-                security=security(grid, kind),
-            )
+        cluster = LocalCluster(
+            n_workers=grid.local.workers,
+            threads_per_worker=1,
+            processes=True,
+            memory_limit=grid.local.memory,
+            host="127.0.0.1",
+            dashboard_address=None,
+            resources=RESOURCE,
+            security=security(grid, kind),
+        )
     elif kind == "slurm":
         from dask_jobqueue import SLURMCluster
 

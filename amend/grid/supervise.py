@@ -74,7 +74,7 @@ def supervise(command: list[str], log: Path) -> int:
 
 
 def wrapped(command: list[str], log: Path) -> list[str]:
-    """``command`` under this module, tied to the calling process, its output to ``log``."""
+    """``command`` under this module, ended when the calling thread ends, its output to ``log``."""
     return [
         sys.executable,
         "-m",

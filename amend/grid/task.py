@@ -5,7 +5,9 @@ work folder on the project's file system, at the baseline commit, with the proje
 DVC cache as its cache. So every stage the cache or its run-cache holds is restored, not
 run, and a finished experiment's outputs land in the project's cache. Its git ref
 (``refs/exps/...``) is pushed to the project, where ``amend.export`` exports it.
-A retry (after a failure or a killed worker) starts again in a fresh clone.
+A retry (after a failure or a killed worker) starts again in a fresh clone. Every
+process a task starts runs in a session of its own: the terminal's Ctrl-C is the grid's,
+which cancels the task (``amend.grid.run``) rather than have it fail and be retried.
 """
 
 from __future__ import annotations
@@ -48,7 +50,7 @@ class Workspace:
 
 def _git(cwd: Path, *args: str) -> str:
     return subprocess.run(
-        ["git", *args], cwd=cwd, check=True, capture_output=True, text=True
+        ["git", *args], cwd=cwd, check=True, capture_output=True, text=True, start_new_session=True
     ).stdout
 
 
@@ -116,13 +118,13 @@ def _clone(space: Workspace, clone: Path, base: str | None) -> None:
         ["cache", "dir", "--local", str(space.cache)],
         ["config", "--local", "cache.type", "hardlink,symlink,copy"],
     ):
-        subprocess.run(_dvc(*setting), cwd=clone, check=True, capture_output=True)
+        subprocess.run(
+            _dvc(*setting), cwd=clone, check=True, capture_output=True, start_new_session=True
+        )
 
 
 def _supervised(command: list[str], cwd: Path, log: Path, env: dict[str, str]) -> int:
-    """``command`` under ``amend.grid.supervise``: it ends when this worker does. In a
-    session of its own: the terminal's Ctrl-C is the grid's, which stops it by stopping the
-    workers, so an interrupted experiment is cancelled rather than failed and retried."""
+    """``command`` under ``amend.grid.supervise``: it ends when this worker does."""
     return subprocess.run(
         wrapped(command, log), cwd=cwd, env=env, start_new_session=True
     ).returncode
