@@ -18,7 +18,7 @@ import sys
 from pathlib import Path
 
 from amend.errors import InputError
-from amend.grid.run import run_grid
+from amend.grid.run import STOPS, run_grid
 from amend.grid.spec import load_grid
 
 
@@ -33,9 +33,6 @@ def _flags(args: argparse.Namespace) -> dict:
     slurm |= {"jobs": args.workers} if args.workers else {}
     slurm |= {"extra": args.sbatch} if args.sbatch else {}
     return {"local": local, "slurm": slurm}
-
-
-STOPS = (signal.SIGINT, signal.SIGTERM)  # Ctrl-C; ``kill PID``, for a grid in the background
 
 
 def _interrupt(signum: int, frame: object) -> None:

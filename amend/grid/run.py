@@ -13,6 +13,7 @@ from __future__ import annotations
 import copy
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import time
@@ -34,6 +35,7 @@ from amend.grid.task import SHARED_REFS, Workspace, run_task
 from amend.records import add_to_index
 
 POLL_S = 1.0
+STOPS = (signal.SIGINT, signal.SIGTERM)  # Ctrl-C; ``kill PID``, for a grid in the background
 STOP_WAIT_S = 2 * GRACE_S + 5  # a supervisor's SIGTERM, then its SIGKILL
 
 
@@ -54,6 +56,25 @@ def baseline(root: Path) -> str:
     return subprocess.run(
         [*git, "rev-parse", "HEAD"], capture_output=True, text=True, check=True
     ).stdout.strip()
+
+
+@contextmanager
+def uninterrupted() -> Iterator[None]:
+    """A stop signal that arrives in the block takes effect when it ends (a record and its
+    index entry land together or not at all). Main thread only; an ignored signal stays so."""
+    pending: list[int] = []
+    previous = {
+        stop: signal.signal(stop, lambda signum, frame: pending.append(signum))
+        for stop in STOPS
+        if signal.getsignal(stop) is not signal.SIG_IGN
+    }
+    try:
+        yield
+    finally:
+        for stop, handler in previous.items():
+            signal.signal(stop, handler)
+        if pending:
+            signal.raise_signal(pending[0])
 
 
 @contextmanager
@@ -177,8 +198,9 @@ def run_grid(
         results.append(result)
 
     def record(task: Task, result: dict) -> None:
-        folder = export(root, task.name, task.targets, result["started"])
-        add_to_index(root / EXPERIMENTS, folder, groups(grid, task), grid.key)
+        with uninterrupted():
+            folder = export(root, task.name, task.targets, result["started"])
+            add_to_index(root / EXPERIMENTS, folder, groups(grid, task), grid.key)
         results.append(result)
         tqdm.write(
             f"recorded {task.name} in {folder.relative_to(root)}: "
