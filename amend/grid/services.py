@@ -69,6 +69,19 @@ class LeaveCtrlCToTheGrid(WorkerPlugin):
         signal.signal(signal.SIGINT, signal.SIG_IGN)  # a worker's event loop: its main thread
 
 
+STAGE_THREADS = 2  # torch's threads in every stage (stages/common.py's THREADS)
+
+
+def stage_environment(kind: str, grid: Grid) -> dict[str, str]:
+    """What the grid adds to every stage's environment: where a local cluster's stages
+    together run more threads than the machine has cores, OpenMP's threads wait at a
+    barrier asleep rather than spinning (docs/speed.md: two spinning 2-thread trainings on
+    2 cores run at 1/50 of the samples/s of one)."""
+    cores = len(os.sched_getaffinity(0))
+    crowded = kind == "local" and grid.local.workers * STAGE_THREADS > cores
+    return {"OMP_WAIT_POLICY": "PASSIVE"} if crowded else {}
+
+
 @contextmanager
 def dask_cluster(kind: str, grid: Grid, workdir: Path) -> Iterator[object]:
     """A ``distributed.LocalCluster`` (on loopback) or a ``dask_jobqueue.SLURMCluster``

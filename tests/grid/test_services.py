@@ -15,9 +15,17 @@ from distributed import Client
 from distributed.security import Security
 from pydantic import ValidationError
 
-from amend.grid.services import LOGIN, dask_cluster, mlflow_server, security
+from amend.grid.services import (
+    LOGIN,
+    STAGE_THREADS,
+    dask_cluster,
+    mlflow_server,
+    security,
+    stage_environment,
+)
 from amend.grid.spec import Grid, Slurm, Tls
 from amend.tracking import experiment_id
+from stages.common import THREADS
 
 GRID = Grid(name="g", into=["table2"], local={"workers": 1})
 
@@ -85,3 +93,14 @@ def test_the_credential_block_restores_the_environment(monkeypatch) -> None:
     with environment({"AMEND_TEST_SET": "inside", "AMEND_TEST_NEW": "inside"}):
         assert os.environ["AMEND_TEST_SET"] == os.environ["AMEND_TEST_NEW"] == "inside"
     assert os.environ["AMEND_TEST_SET"] == "before" and "AMEND_TEST_NEW" not in os.environ
+
+
+def test_stages_that_crowd_the_cores_wait_asleep() -> None:
+    assert STAGE_THREADS == THREADS
+    cores = len(os.sched_getaffinity(0))
+    crowded = Grid(name="g", into=["table2"], local={"workers": cores // THREADS + 1})
+    if cores >= THREADS:
+        fits = Grid(name="g", into=["table2"], local={"workers": cores // THREADS})
+        assert stage_environment("local", fits) == {}
+    assert stage_environment("local", crowded) == {"OMP_WAIT_POLICY": "PASSIVE"}
+    assert stage_environment("slurm", crowded) == {}  # a job's cores are its worker's
