@@ -1,13 +1,15 @@
 """Training and inference samples/s of a backbone at batch 256 on real fold data.
 
     python benchmarks/train_speed.py --data data/folds/eth [--threads 1 2] [--parallel 2 3]
-        [--backbone ewta|trajectron|contrastive|fend|all ...] [--device cpu|cuda] [--bf16]
-        [--profile] [--kernels REPEATS]
+        [--parallel-threads 1] [--backbone ewta|trajectron|contrastive|fend|all ...]
+        [--device cpu|cuda] [--bf16] [--profile] [--kernels REPEATS]
 
 Needs ``dvc repro fold-split@eth`` first. Data are in-memory tensors on the device (moved
 once, as in the training loop); the figures include augmentation and the optimiser step.
 ``--device cuda --backbone all`` gives every model's samples/s on a GPU (``--bf16``: under
-bfloat16 autocast, as ``train.bf16``); side-by-side trainings are measured on the CPU only.
+bfloat16 autocast, as ``train.bf16``); side-by-side trainings (``--parallel``, each on
+``--parallel-threads`` threads) are measured on the CPU only. OMP_WAIT_POLICY=PASSIVE in the
+environment measures OpenMP's threads waiting asleep, as a crowded grid's stages do.
 ``--profile`` prints the torch profiler's operators by their own time in each training.
 ``--kernels N`` measures under torch's kernels pinned to AVX2 (amend/kernels.py) and under
 the CPU's own, each in a fresh process, N repeats alternating, and prints the ratios.
@@ -86,10 +88,10 @@ def train_speed(
     return n_batches * batch_size / (time.perf_counter() - start)
 
 
-def parallel_speed(data, name: str, entry, processes: int, n_batches: int) -> float:
-    """Total train samples/s of ``processes`` single-thread trainings side by side."""
+def parallel_speed(data, name: str, entry, processes: int, threads: int, n_batches: int) -> float:
+    """Total train samples/s of ``processes`` ``threads``-thread trainings side by side."""
     context = multiprocessing.get_context("spawn")
-    job = partial(train_speed, data, name, entry, 1)
+    job = partial(train_speed, data, name, entry, threads)
     with ProcessPoolExecutor(processes, mp_context=context) as pool:
         return sum(pool.map(job, [n_batches] * processes))
 
@@ -141,9 +143,15 @@ def measure(args: argparse.Namespace) -> list[dict]:
             results.append({"backbone": name, "threads": threads, "train": trained,
                             "best_of_20_b256": small, "best_of_20_b4096": large})  # fmt: skip
         if device.type == "cpu":
-            print(f"{name} | single-thread trainings side by side | total train samples/s")
+            print(
+                f"{name} | {args.parallel_threads}-thread trainings side by side "
+                f"(OMP_WAIT_POLICY={os.environ.get('OMP_WAIT_POLICY', 'unset')}) "
+                "| total train samples/s"
+            )
             for processes in args.parallel:
-                total = parallel_speed(train, name, entry, processes, args.batches)
+                total = parallel_speed(
+                    train, name, entry, processes, args.parallel_threads, args.batches
+                )
                 print(f"{name} | {processes:36d} | {total:21.0f}")
     return results
 
@@ -176,6 +184,7 @@ def main() -> None:
     parser.add_argument("--data", type=Path, default=Path("data/folds/eth"))
     parser.add_argument("--threads", type=int, nargs="+", default=[1, 2])
     parser.add_argument("--parallel", type=int, nargs="*", default=[2, 3])
+    parser.add_argument("--parallel-threads", type=int, default=1, help="threads of each")
     parser.add_argument("--batches", type=int, default=60)
     parser.add_argument("--backbone", nargs="+", default=["ewta"], help="backbones' names or all")
     parser.add_argument("--device", default="cpu", choices=["cpu", "cuda"])
