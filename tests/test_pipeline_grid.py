@@ -227,7 +227,6 @@ def test_an_interrupted_grid_stops_at_once_and_records_nothing(
     )
     assert not list((root / "experiments").glob(f"*{name}*"))
     assert not (root / f".dvc/tmp/grid/{name}/clones").exists()
-    assert not (root / f".dvc/tmp/grid/{name}/running").exists()
 
 
 @pytest.fixture(scope="module")

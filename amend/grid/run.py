@@ -38,7 +38,7 @@ from amend.grid.services import (
 )
 from amend.grid.spec import Grid, GridError, Task, expand, groups, shared_phases
 from amend.grid.supervise import GRACE_S
-from amend.grid.task import RUNNING, SHARED_REFS, Workspace, run_task
+from amend.grid.task import SHARED_REFS, Workspace, run_task
 from amend.records import add_to_index
 
 POLL_S = 1.0
@@ -249,18 +249,28 @@ def run_grid(
                     )
                 failures += run_tasks(client, tasks, submit(False), grid.name, record)
         finally:  # the workers are gone; their cancelled tasks' stages end, then the server
-            _wait_until_left(workdir / RUNNING, STOP_WAIT_S)
-            for folder in ("clones", RUNNING):  # and the files of supervisors killed outright
-                shutil.rmtree(workdir / folder, ignore_errors=True)
+            _wait_until_left(workdir / "clones", STOP_WAIT_S)
+            shutil.rmtree(workdir / "clones", ignore_errors=True)
             for task in (task for phase in phases for task in phase):
                 subprocess.run(["git", "update-ref", "-d", f"{SHARED_REFS}/{task.name}"], cwd=root)
     return results, failures
 
 
 def _wait_until_left(folder: Path, timeout_s: float) -> None:
-    """Until ``folder`` is empty: the supervisors of the tasks cancelled with their workers,
-    on any node, have ended their stages (which end their MLflow runs as KILLED while the
-    server is still up); ``timeout_s`` at most."""
+    """Until no process of this machine works in ``folder``: the ``dvc`` and stages of tasks
+    cancelled with their worker, which their supervisors end (ending their MLflow runs as
+    KILLED while the server is still up); ``timeout_s`` at most."""
     deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline and folder.is_dir() and any(folder.iterdir()):
+    while time.monotonic() < deadline and any(_working_in(folder)):
         time.sleep(0.2)
+
+
+def _working_in(folder: Path) -> Iterator[int]:
+    """The processes whose working directory lies in ``folder``."""
+    for proc in Path("/proc").iterdir():
+        try:
+            cwd = Path(os.readlink(proc / "cwd"))
+        except OSError:  # not a process, gone, or another user's
+            continue
+        if proc.name.isdigit() and cwd.is_relative_to(folder):
+            yield int(proc.name)

@@ -1,14 +1,12 @@
 """Run a command in a process group of its own that ends when this process's parent does.
 
-    python -m amend.grid.supervise PARENT_PID LOG [RUNNING] -- COMMAND ...
+    python -m amend.grid.supervise PARENT_PID LOG -- COMMAND ...
 
 A Dask worker that is killed (``kill -9``, the out-of-memory killer, a lost node) cannot
 stop the ``dvc exp run`` it started, nor the stage that ``dvc`` runs: they would go on
 and race the retry of the same experiment. The kernel tells this process of its parent's
 death (``PR_SET_PDEATHSIG``), and this process then ends the command's whole group;
-SIGTERM and Ctrl-C do the same. The command's output goes to LOG (appended). While this
-process lives, the folder RUNNING (if given) holds a file named after its host and pid: a
-grid that stops waits for that folder to empty, on whichever node its stages run.
+SIGTERM and Ctrl-C do the same. The command's output goes to LOG (appended).
 """
 
 from __future__ import annotations
@@ -16,7 +14,6 @@ from __future__ import annotations
 import ctypes
 import os
 import signal
-import socket
 import subprocess
 import sys
 import threading
@@ -44,21 +41,8 @@ def _signal_group(group: int, signum: int) -> bool:
     return True
 
 
-def supervise(command: list[str], log: Path, running: Path | None = None) -> int:
-    """Run ``command`` (its own session) until it ends or this process is signalled; while
-    it does, ``running`` holds this process's file."""
-    if running is None:
-        return _supervise(command, log)
-    running.mkdir(parents=True, exist_ok=True)
-    mark = running / f"{socket.gethostname()}-{os.getpid()}"
-    mark.touch()
-    try:
-        return _supervise(command, log)
-    finally:
-        mark.unlink(missing_ok=True)
-
-
-def _supervise(command: list[str], log: Path) -> int:
+def supervise(command: list[str], log: Path) -> int:
+    """Run ``command`` (its own session) until it ends or this process is signalled."""
     with log.open("ab") as out:
         child = subprocess.Popen(
             command,
@@ -89,31 +73,25 @@ def _supervise(command: list[str], log: Path) -> int:
     return code
 
 
-def wrapped(command: list[str], log: Path, running: Path | None = None) -> list[str]:
-    """``command`` under this module, ended when the calling thread ends, its output to
-    ``log``, its supervisor's file in ``running`` (if given) while it lives."""
-    folder = [str(running)] if running else []
+def wrapped(command: list[str], log: Path) -> list[str]:
+    """``command`` under this module, ended when the calling thread ends, its output to ``log``."""
     return [
         sys.executable,
         "-m",
         "amend.grid.supervise",
         str(os.getpid()),
         str(log),
-        *folder,
         "--",
         *command,
     ]
 
 
 def main() -> None:
-    args = sys.argv[1:]
-    split = args.index("--") if "--" in args else 0
-    head, command = args[:split], args[split + 1 :]
-    if len(head) not in (2, 3) or not command:
-        sys.exit("usage: python -m amend.grid.supervise PARENT_PID LOG [RUNNING] -- COMMAND ...")
-    parent, log, *running = head
+    parent, log, separator, *command = sys.argv[1:]
+    if separator != "--" or not command:
+        sys.exit("usage: python -m amend.grid.supervise PARENT_PID LOG -- COMMAND ...")
     _die_with(int(parent))
-    sys.exit(supervise(command, Path(log), Path(running[0]) if running else None))
+    sys.exit(supervise(command, Path(log)))
 
 
 if __name__ == "__main__":

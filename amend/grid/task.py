@@ -29,7 +29,6 @@ from amend.grid.supervise import wrapped
 
 LOG_TAIL = 30  # lines of a failed task's log in its error
 SHARED_REFS = "refs/amend-grid"  # the shared tasks' commits, while the grid runs
-RUNNING = "running"  # the work folder's folder of live supervisors (amend.grid.supervise)
 
 
 class TaskFailed(RuntimeError):
@@ -43,7 +42,7 @@ class Workspace:
     root: Path  # the project
     baseline: str  # the commit every experiment starts from
     cache: Path  # the project's DVC cache
-    workdir: Path  # clones, logs and the running supervisors' files
+    workdir: Path  # clones and logs
     # what every stage's environment adds: MLFLOW_TRACKING_URI and its credential, sent with
     # each task over TLS, never shown (a worker logs the repr of a task that fails), and
     # the grid's OpenMP setting (amend.grid.services.stage_environment)
@@ -82,9 +81,8 @@ def run_task(task: Task, space: Workspace, base: str | None, shared: bool) -> di
         command = _dvc("exp", "run", "-n", task.name, *overrides, *task.targets)
         env = {**os.environ, **space.env}
         env["PATH"] = f"{Path(sys.executable).parent}:{env['PATH']}"  # the stages' python
-        running = space.workdir / RUNNING
-        _supervised(_dvc("checkout", "--quiet"), clone, log, env, running)  # what the cache has
-        code = _supervised(command, clone, log, env, running)
+        _supervised(_dvc("checkout", "--quiet"), clone, log, env)  # what the cache has
+        code = _supervised(command, clone, log, env)
         if code != 0:
             tail = log.read_text(errors="replace").splitlines()[-LOG_TAIL:]
             raise TaskFailed(f"`dvc exp run` exited {code}; log {log}:\n" + "\n".join(tail))
@@ -126,11 +124,8 @@ def _clone(space: Workspace, clone: Path, base: str | None) -> None:
         )
 
 
-def _supervised(
-    command: list[str], cwd: Path, log: Path, env: dict[str, str], running: Path
-) -> int:
-    """``command`` under ``amend.grid.supervise``: it ends when this worker does, and
-    ``running`` holds its supervisor's file until then."""
+def _supervised(command: list[str], cwd: Path, log: Path, env: dict[str, str]) -> int:
+    """``command`` under ``amend.grid.supervise``: it ends when this worker does."""
     return subprocess.run(
-        wrapped(command, log, running), cwd=cwd, env=env, start_new_session=True
+        wrapped(command, log), cwd=cwd, env=env, start_new_session=True
     ).returncode

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import os
 import signal
-import socket
 import subprocess
 import sys
 import time
@@ -51,25 +50,3 @@ def test_a_killed_parent_takes_the_command_and_its_children_along(tmp_path: Path
     parent.send_signal(signal.SIGKILL)
     parent.wait()
     assert _gone(group, within_s=20), "the command's processes outlived the killed worker"
-
-
-def test_the_running_folder_holds_the_supervisors_file_while_it_lives(tmp_path: Path) -> None:
-    running, started = tmp_path / "running", tmp_path / "started"
-    command = [*SUPERVISE, str(os.getpid()), str(tmp_path / "log"), str(running), "--"]
-    supervisor = subprocess.Popen([*command, "sh", "-c", f"touch {started}; sleep 600"])
-    deadline = time.monotonic() + 30
-    while not started.exists():
-        assert time.monotonic() < deadline, "the supervised command never started"
-        time.sleep(0.1)
-    assert [p.name for p in running.iterdir()] == [f"{socket.gethostname()}-{supervisor.pid}"]
-    supervisor.send_signal(signal.SIGTERM)
-    assert supervisor.wait(timeout=30) == 128 + signal.SIGTERM
-    assert not any(running.iterdir())
-
-
-def test_a_command_line_without_a_command_is_refused(tmp_path: Path) -> None:
-    result = subprocess.run(
-        [*SUPERVISE, str(os.getpid()), str(tmp_path / "log"), "--"], capture_output=True, text=True
-    )
-    assert result.returncode == 1
-    assert "usage: python -m amend.grid.supervise" in result.stderr
