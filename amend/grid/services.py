@@ -76,7 +76,7 @@ def stage_environment(kind: str, grid: Grid) -> dict[str, str]:
     """What the grid adds to every stage's environment: where a local cluster's stages
     together run more threads than the machine has cores, OpenMP's threads wait at a
     barrier asleep rather than spinning (docs/speed.md: two spinning 2-thread trainings on
-    2 cores run at 1/50 of the samples/s of one)."""
+    2 cores run at under 1/50 of the samples/s of one)."""
     cores = len(os.sched_getaffinity(0))
     crowded = kind == "local" and grid.local.workers * STAGE_THREADS > cores
     return {"OMP_WAIT_POLICY": "PASSIVE"} if crowded else {}
