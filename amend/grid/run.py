@@ -5,7 +5,8 @@ own clone against the project's DVC cache (``amend.grid.task``), every stage log
 one MLflow tracking server. A finished experiment is exported (``amend.export``) as
 soon as it ends, in this process alone, so a record is written once and whole. Ctrl-C
 (or SIGTERM) cancels the rest and stops the cluster, whose workers take the stages they
-run along (``amend.grid.supervise``); once those have ended, the MLflow server stops.
+run along (``amend.grid.supervise``); once those have ended, the runs they left RUNNING
+are ended KILLED and the MLflow server stops.
 """
 
 from __future__ import annotations
@@ -44,6 +45,7 @@ from amend.records import add_to_index
 POLL_S = 1.0
 STOPS = (signal.SIGINT, signal.SIGTERM)  # Ctrl-C; ``kill PID``, for a grid in the background
 STOP_WAIT_S = 2 * GRACE_S + 5  # a supervisor's SIGTERM, then its SIGKILL
+EXPERIMENT_TAG = "amend.dvc_exp"  # the DVC experiment of a stage's run (stages/common.py)
 
 
 def baseline(root: Path) -> str:
@@ -222,7 +224,9 @@ def run_grid(
         # MLflow's client reads the credential from os.environ: there for this call alone,
         # before the cluster starts, so that no SLURM job inherits it
         with environment(tracking):
-            experiment_id(uri, load_params(root / "params.yaml").tracking.experiment, root)
+            experiment = experiment_id(
+                uri, load_params(root / "params.yaml").tracking.experiment, root
+            )
         env = tracking | stage_environment(cluster, grid)
         space = Workspace(root, commit, Path(cache), workdir, env)
         failures = []
@@ -250,10 +254,29 @@ def run_grid(
                 failures += run_tasks(client, tasks, submit(False), grid.name, record)
         finally:  # the workers are gone; their cancelled tasks' stages end, then the server
             _wait_until_left(workdir / "clones", STOP_WAIT_S)
+            with environment(tracking):
+                end_left_runs(uri, experiment, {task.name for task in tasks})
             shutil.rmtree(workdir / "clones", ignore_errors=True)
             for task in (task for phase in phases for task in phase):
                 subprocess.run(["git", "update-ref", "-d", f"{SHARED_REFS}/{task.name}"], cwd=root)
     return results, failures
+
+
+def end_left_runs(uri: str, experiment: str, names: set[str]) -> list[str]:
+    """End KILLED the runs of experiments ``names`` still RUNNING at ``uri``; returns their
+    ids. A stage stopped before its SIGTERM handler was in place (while it created its run)
+    or killed after the grace leaves its run RUNNING; the grid's stop ends it here."""
+    from mlflow.tracking import MlflowClient
+
+    client = MlflowClient(uri)
+    left = [
+        run.info.run_id
+        for run in client.search_runs([experiment], "attributes.status = 'RUNNING'")
+        if run.data.tags.get(EXPERIMENT_TAG) in names
+    ]
+    for run_id in left:
+        client.set_terminated(run_id, "KILLED")
+    return left
 
 
 def _wait_until_left(folder: Path, timeout_s: float) -> None:
