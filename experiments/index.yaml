@@ -123,3 +123,5 @@ beyond:
   univ:
   - beyond-univ-s0
   - beyond-univ-s1
+explore:
+- explore-percentile-univ-s0
