@@ -84,16 +84,15 @@ seeds:
 
 # `make beyond FOLD=univ [SEEDS="0 1 2"]`: Table IV's methods and the router diagnostics on
 # FOLD beside AMEND and EWTA, one experiment beyond-FOLD-s<seed> per seed, the group
-# beyond/FOLD (reports/table4.md, reports/router_diagnostics.md; docs/beyond.md).
+# beyond/FOLD (reports/table4.md, reports/router_diagnostics.md; docs/beyond.md); `distill`
+# is every student of params.yaml's beyond.distill.students.
 BEYOND_STAGES := evaluate weighted ensemble seed-ensemble soft-router diagnose
-STUDENTS := ensemble seed_ensemble weighted
 beyond:
 	test -n "$(FOLD)" || { echo "make beyond needs FOLD=<fold>"; exit 1; }
 	for seed in $(or $(SEEDS),0 1 2); do \
 		$(MAKE) experiment NAME=beyond-$(FOLD)-s$$seed INTO="beyond/$(FOLD)" \
 			SET="-S seed=$$seed -S 'folds=[$(FOLD)]' -S 'beyond.folds=[$(FOLD)]'" \
-			TARGETS="$(foreach stage,$(BEYOND_STAGES),$(stage)@$(FOLD)) \
-				$(foreach student,$(STUDENTS),distill@$(FOLD)-$(student))" || exit 1; \
+			TARGETS="$(foreach stage,$(BEYOND_STAGES),$(stage)@$(FOLD)) distill" || exit 1; \
 	done
 
 # The legacy (leaking) protocol of one fold: `make legacy FOLD=eth` (experiment

@@ -101,8 +101,9 @@ beyond:  # Table IV and the router diagnostics (docs/beyond.md): off until folds
   distill:  # c. one EWTA: its loss + weight x coverage of a teacher's 20 hypotheses, per student
     weight: 1.0
     # ensemble: the experts' ensemble teaches | seed_ensemble: the seed ensemble teaches |
-    # weighted: the experts' ensemble teaches a student under the weights weighted chose
-    students: [ensemble, seed_ensemble, weighted]
+    # weighted: the experts' ensemble teaches a student under the weights weighted chose.
+    # The study's: the lowest validation score of explore-percentile-univ-s0 (reports/table4.md)
+    students: [seed_ensemble]
   soft_router: {temperatures_m: [0.1, 0.5]}  # d. targets softmax(-minFDE / tau); tau chosen on val
 
 tracking:

@@ -2,10 +2,12 @@
 # up to evaluate and every Table IV stage of its fold, beyond.folds = its fold.
 #   make grid GRID=grids/beyond.yaml                    # this machine, local: workers
 #   make grid GRID=grids/beyond.yaml CLUSTER=slurm      # SLURM jobs, slurm: below
-# Cost on 2 CPU cores, per experiment (minutes, from reports/timings.md and docs/beyond.md):
-# AMEND's part about 22, weighted 5 trainings about 30, the seed ensemble's 2 about 12, the
-# 3 distilled students about 18, the rest about 5: about 87, so the 15 take about 22 h
-# (the 15 fold splits and pretrainings are shared with the default run's where they agree).
+# Cost on 2 CPU cores, per experiment: AMEND's part and 7 more EWTA trainings (weighted's 5,
+# the seed ensemble's 2 more seeds, the distilled student), from reports/timings.md's
+# pretrain and AMEND part minutes: eth 99, hotel 67, univ 39, zara1 70, zara2 78 min, so a
+# seed of the five folds takes about 5.9 h and the 15 about 18 h (explore-percentile-univ-s0,
+# with 3 students, took 43 min on univ). `distill` is params.yaml's students (the one the
+# exploration kept); the fold splits and pretrainings are shared where they agree.
 name: beyond
 experiments:
   - {name: "", set: {beyond.folds: [eth]}, folds: [eth]}
@@ -15,8 +17,7 @@ experiments:
   - {name: "", set: {beyond.folds: [zara2]}, folds: [zara2]}
 seeds: [0, 1, 2]
 targets: ["evaluate@{fold}", "weighted@{fold}", "ensemble@{fold}", "seed-ensemble@{fold}",
-          "soft-router@{fold}", "diagnose@{fold}", "distill@{fold}-ensemble",
-          "distill@{fold}-seed_ensemble", "distill@{fold}-weighted"]
+          "soft-router@{fold}", "diagnose@{fold}", "distill"]  # distill: every student
 into: ["beyond/{fold}"]  # reports/table4.md, reports/router_diagnostics.md
 retries: 1
 local:

@@ -22,6 +22,7 @@ from amend.kernels import PINNED  # noqa: E402
 
 VENV_BIN = Path(sys.executable).parent
 DVC = str(VENV_BIN / "dvc")
+STUDENTS = ("ensemble", "seed_ensemble", "weighted")  # every distill student
 COPIED = ["amend", "stages", "dvc.yaml", "params.yaml", ".dvcignore", ".gitignore"]
 COPIED += ["metrics/inference_cost.json"]
 COPIED_IF_PRESENT = [".dvc/config", "data/.gitignore", "experiments"]
@@ -138,6 +139,7 @@ def amend_run(reproduced: dict) -> dict:
     params["beyond"]["folds"] = ["univ"]  # Table IV's stages and the router diagnostics
     params["beyond"]["weighted"]["betas"] = [0.0, 3.0]
     params["beyond"]["seed_ensemble"]["members"] = 2
+    params["beyond"]["distill"]["students"] = list(STUDENTS)  # all, whichever the study keeps
     (root / "params.yaml").write_text(yaml.safe_dump(params))
     result = check(execute([DVC, "repro"], root, env, timeout=1500))
     return {**reproduced, "params": params, "stdout": result.stdout}

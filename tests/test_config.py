@@ -111,7 +111,10 @@ def test_a_config_error_is_an_input_error() -> None:
         ({"beyond": {"weighted": {"betas": [-1.0]}}}, "beyond.weighted.betas"),
         ({"beyond": {"weighted": {"top_percents": [0.0]}}}, "beyond.weighted.top_percents"),
         ({"beyond": {"weighted": {"form": "hard"}}}, "beyond.weighted.form"),
-        ({"beyond": {"weighted": {"form": "focal"}}}, "beyond.distill.students"),  # weighted
+        (
+            {"beyond": {"weighted": {"form": "focal"}, "distill": {"students": ["weighted"]}}},
+            "beyond.distill.students",
+        ),
         ({"beyond": {"soft_router": {"temperatures_m": [0]}}}, "beyond.soft_router.temperatures_m"),
         ({"beyond": {"ensemble": {"iterations": 0}}}, "beyond.ensemble.iterations"),
         ({"fend": {"autoencoder_train": {"max_steps": 0}}}, "fend.autoencoder_train.max_steps"),

@@ -20,7 +20,15 @@ os.environ.setdefault("MLFLOW_DISABLE_TELEMETRY", "true")
 
 from mlflow.tracking import MlflowClient  # noqa: E402
 
-from tests.pipeline import DVC, VENV_BIN, check, execute, mlflow_runs, table_page  # noqa: E402
+from tests.pipeline import (  # noqa: E402
+    DVC,
+    STUDENTS,
+    VENV_BIN,
+    check,
+    execute,
+    mlflow_runs,
+    table_page,
+)
 
 
 def test_fold_split_outputs(reproduced: dict) -> None:
@@ -99,7 +107,6 @@ def test_invalid_params_stop_the_stage_before_any_output(reproduced: dict) -> No
     assert "up to date" in status.stdout
 
 
-STUDENTS = ("ensemble", "seed_ensemble", "weighted")
 AMEND_STAGES = ("pretrain", "cluster", "experts", "rank", "router", "evaluate")
 C_READERS = ("ensemble", "soft-router", "diagnose")
 
