@@ -7,14 +7,11 @@
 name: explore
 experiments:
   - name: percentile
-    set: {beyond.folds: [univ], beyond.weighted.form: percentile}
-    targets: ["weighted@{fold}", "distill@{fold}-ensemble", "distill@{fold}-seed_ensemble",
-              "distill@{fold}-weighted"]
+    set: {beyond.folds: [univ], beyond.weighted.form: percentile,
+          beyond.distill.students: [ensemble, seed_ensemble, weighted]}
+    targets: ["weighted@{fold}", "distill"]
   - {name: top, set: {beyond.folds: [univ], beyond.weighted.form: top}, targets: ["weighted@{fold}"]}
-  - name: focal  # it gives no loss weights, so no weighted student
-    set: {beyond.folds: [univ], beyond.weighted.form: focal,
-          beyond.distill.students: [ensemble, seed_ensemble]}
-    targets: ["weighted@{fold}"]
+  - {name: focal, set: {beyond.folds: [univ], beyond.weighted.form: focal}, targets: ["weighted@{fold}"]}
 folds: [univ]
 seeds: [0]
 into: ["explore"]
