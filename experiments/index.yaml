@@ -125,3 +125,4 @@ beyond:
   - beyond-univ-s1
 explore:
 - explore-percentile-univ-s0
+- explore-top-univ-s0
