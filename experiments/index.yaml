@@ -126,3 +126,4 @@ beyond:
 explore:
 - explore-percentile-univ-s0
 - explore-top-univ-s0
+- explore-focal-univ-s0
