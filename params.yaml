@@ -95,7 +95,7 @@ beyond:  # Table IV and the router diagnostics (docs/beyond.md): off until folds
     betas: [0.0, 1.0, 3.0, 10.0, 30.0]
     top_percents: [1.0, 3.0, 5.0, 10.0, 20.0]
     boost: 3.0
-    gammas: [0.0, 0.5, 1.0, 2.0]  # focal: EWTA loss x (loss / batch mean)^gamma, detached
+    gammas: [0.0, 0.5, 1.0, 2.0, 4.0, 8.0]  # focal: EWTA loss x (loss / batch mean)^gamma, detached
   ensemble: {iterations: 10}  # b. the C experts' C x 20 hypotheses -> 20 by K-means on endpoints
   seed_ensemble: {members: 3}  # the backbone of seeds seed, seed + 1, ... pooled, reduced to 20
   distill:  # c. one EWTA: its loss + weight x coverage of a teacher's 20 hypotheses, per student

@@ -2,8 +2,10 @@
 # the weighted stage under each form; the three distill students once (under the percentile
 # form's choice). reports/table4.md keeps, of each stage, the lowest validation score.
 #   make grid GRID=grids/explore.yaml
-# Cost on 2 CPU cores: 19 EWTA trainings on univ's split (weighted 5 + 5 + 4, the seed
-# ensemble's 2, the 3 students), about 5 min each: about 1.6 h.
+# Cost on 2 CPU cores (AMD EPYC), EWTA trainings on univ's split of about 3.5 min each:
+# percentile (AMEND's part for the teacher, 5 values, the seed ensemble's 2, 3 students)
+# 43 min, top (5 values) 17 min, focal (6 values) about 25 min.
+#   make grid GRID=grids/explore.yaml ONLY="explore-focal-univ-s0"   # one of them
 name: explore
 experiments:
   - name: percentile

@@ -27,7 +27,9 @@ class WeightedConfig(Section):
         default_factory=lambda: [1.0, 3.0, 5.0, 10.0, 20.0], min_length=1
     )
     boost: float = Field(3.0, ge=0)
-    gammas: list[float] = Field(default_factory=lambda: [0.0, 0.5, 1.0, 2.0], min_length=1)
+    gammas: list[float] = Field(
+        default_factory=lambda: [0.0, 0.5, 1.0, 2.0, 4.0, 8.0], min_length=1
+    )
 
     @model_validator(mode="after")
     def _ranges(self) -> WeightedConfig:
