@@ -254,10 +254,11 @@ def run_grid(
                 failures += run_tasks(client, tasks, submit(False), grid.name, record)
         finally:  # the workers are gone; their cancelled tasks' stages end, then the server
             _wait_until_left(workdir / "clones", STOP_WAIT_S)
+            shared = [task for phase in phases for task in phase]
             with environment(tracking):
-                end_left_runs(uri, experiment, {task.name for task in tasks})
+                end_left_runs(uri, experiment, {task.name for task in [*shared, *tasks]})
             shutil.rmtree(workdir / "clones", ignore_errors=True)
-            for task in (task for phase in phases for task in phase):
+            for task in shared:
                 subprocess.run(["git", "update-ref", "-d", f"{SHARED_REFS}/{task.name}"], cwd=root)
     return results, failures
 
