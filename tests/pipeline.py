@@ -9,6 +9,7 @@ import shutil
 import subprocess
 import sys
 from pathlib import Path
+from typing import get_args
 
 import pytest
 import yaml
@@ -18,11 +19,12 @@ os.environ.setdefault("MLFLOW_DISABLE_TELEMETRY", "true")
 from dvc.repo import Repo  # noqa: E402
 from mlflow.tracking import MlflowClient  # noqa: E402
 
+from amend.config.beyond import Student  # noqa: E402
 from amend.kernels import PINNED  # noqa: E402
 
 VENV_BIN = Path(sys.executable).parent
 DVC = str(VENV_BIN / "dvc")
-STUDENTS = ("ensemble", "seed_ensemble", "weighted")  # every distill student
+STUDENTS = get_args(Student)  # every distill student
 COPIED = ["amend", "stages", "dvc.yaml", "params.yaml", ".dvcignore", ".gitignore"]
 COPIED += ["metrics/inference_cost.json"]
 COPIED_IF_PRESENT = [".dvc/config", "data/.gitignore", "experiments"]
