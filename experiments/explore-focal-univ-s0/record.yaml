@@ -1,6 +1,6 @@
 name: explore-focal-univ-s0
-dvc_exp_rev: 04e75bb07864eda7ae2237151477417089698245
-baseline_commit: d2660226c231e4c217633ecdfe012d282bfa9157
+dvc_exp_rev: 93e90ec2477f11c638908c4c809080e3290618e1
+baseline_commit: 6e723489ef76c0a823d072d270d89b976763eb1f
 params:
   folds:
   - univ
@@ -9,8 +9,8 @@ params:
   beyond.weighted.form: focal
 targets:
 - weighted@univ
-started: '2026-12-24T07:22:03+00:00'
-ended: '2026-12-24T07:38:44+00:00'
+started: '2026-12-24T08:07:35+00:00'
+ended: '2026-12-24T08:26:47+00:00'
 machine:
   cpu: AMD EPYC
   kernels: pinned
