@@ -202,13 +202,16 @@ def shared_phases(
     grid: Grid, tasks: list[Task], dvc_yaml: Path
 ) -> tuple[list[list[Task]], dict[str, str]]:
     """For each stage of ``grid.shared``, in order, one task per distinct setup of it among
-    ``tasks`` (their fold and the params the stage reads), and the base of every task: the
-    shared task of the previous phase whose results it starts from.
+    ``tasks`` (the params the stage reads and those that decide which stages ``dvc.yaml``
+    has, such as ``folds``), and the base of every task: the shared task of the previous
+    phase whose results it starts from.
 
     The stages write per-sample errors that git keeps (``cache: false``), which DVC's
     run-cache does not take; so a task starts from its base's results (its ``dvc.lock`` and
     files) and DVC finds those stages unchanged."""
     stages = yaml.safe_load(dvc_yaml.read_text())["stages"]
+    expanded = json.dumps([stage.get("foreach", stage.get("matrix")) for stage in stages.values()])
+    structure = re.findall(r"\$\{\s*([\w.]+)\s*\}", expanded)  # what foreach/matrix expand
     phases: list[list[Task]] = []
     bases: dict[str, str] = {}
     previous: dict[str, str] = {}  # task name -> its setup in the previous phase
@@ -219,7 +222,7 @@ def shared_phases(
         setups: dict[str, Task] = {}
         current: dict[str, str] = {}
         for task in tasks:
-            setting = {k: v for k, v in task.set.items() if k == "folds" or _reads(reads, k)}
+            setting = {k: v for k, v in task.set.items() if _reads([*structure, *reads], k)}
             target = f"{stage}@{task.fold}" if task.fold and "foreach" in stages[stage] else stage
             base = previous.get(task.name)  # upstream setups differ: so does this one
             key = json.dumps([target, setting, base], sort_keys=True)

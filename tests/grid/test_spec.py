@@ -130,6 +130,17 @@ def test_a_stage_downstream_of_a_changed_setup_is_shared_apart(repo: Path) -> No
         shared_phases(_grid(name="g", shared=["nope"]), [], repo / "dvc.yaml")
 
 
+def test_a_shared_stage_keeps_the_params_that_decide_which_stages_exist(repo: Path) -> None:
+    # the baselines' matrix expands baselines.methods: without it the Transformer as the
+    # backbone would write its pretraining where its baseline does
+    methods = ["trajectron", "contrastive"]
+    setting = {"backbone.name": "transformer", "baselines.methods": methods}
+    grid = _grid(name="g", experiments=[{"name": "t", "set": setting}], folds=["univ"])
+    (split,), (pretrain,) = shared_phases(grid, expand(grid), repo / "dvc.yaml")[0]
+    assert split.set == {"baselines.methods": methods, "folds": ["univ"]}
+    assert pretrain.set == {**setting, "folds": ["univ"]}
+
+
 def test_params_are_checked_before_anything_runs(repo: Path) -> None:
     check_params(repo, expand(_grid(name="g", params={"expert.alpha": [0.0, 1.0]})), "grid.yaml")
     with pytest.raises(GridError, match="grid.yaml: g-alph0.5: no param expert.alph"):
