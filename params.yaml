@@ -91,7 +91,9 @@ fend:  # DESIGN §7: FEND re-implemented on ETH-UCY (fend-autoencoder -> fend-cl
 beyond:  # Table IV and the router diagnostics (docs/beyond.md): off until folds are listed
   folds: []  # e.g. [univ]: its stages (weighted, ensemble, distill, soft-router, diagnose) run there
   weighted:  # a. EWTA with loss weights of one form, its grid's value chosen on val (0 = plain EWTA)
-    form: percentile  # percentile: 1 + beta x difficulty percentile | top: 1 + boost on the hardest q % | focal
+    # percentile: 1 + beta x difficulty percentile | top: 1 + boost on the hardest q % | focal.
+    # The study's: the lowest validation score of the explore records (reports/table4.md)
+    form: focal
     betas: [0.0, 1.0, 3.0, 10.0, 30.0]
     top_percents: [1.0, 3.0, 5.0, 10.0, 20.0]
     boost: 3.0
@@ -102,7 +104,7 @@ beyond:  # Table IV and the router diagnostics (docs/beyond.md): off until folds
     weight: 1.0
     # ensemble: the experts' ensemble teaches | seed_ensemble: the seed ensemble teaches |
     # weighted: the experts' ensemble teaches a student under the weights weighted chose.
-    # The study's: the lowest validation score of explore-percentile-univ-s0 (reports/table4.md)
+    # The study's: the lowest validation score of the explore records (reports/table4.md)
     students: [seed_ensemble]
   soft_router: {temperatures_m: [0.1, 0.5]}  # d. targets softmax(-minFDE / tau); tau chosen on val
 

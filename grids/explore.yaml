@@ -4,7 +4,7 @@
 #   make grid GRID=grids/explore.yaml
 # Cost on 2 CPU cores (AMD EPYC), EWTA trainings on univ's split of about 3.5 min each:
 # percentile (AMEND's part for the teacher, 5 values, the seed ensemble's 2, 3 students)
-# 43 min, top (5 values) 17 min, focal (6 values) about 25 min.
+# 43 min, top (5 values) 17 min, focal (6 values) 20 min.
 #   make grid GRID=grids/explore.yaml ONLY="explore-focal-univ-s0"   # one of them
 name: explore
 experiments:
