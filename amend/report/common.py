@@ -17,7 +17,7 @@ OTHER_NAMES = {  # the rows that are no backbone (a backbone's is its label in p
     "amend_cluster": "AMEND, cluster-based routing (eq. 3)",
     "amend_random": "AMEND, random routing",
     "amend_oracle": "AMEND, oracle routing (upper bound)",
-    "weighted": "EWTA, difficulty-weighted loss (IV a)",
+    "weighted": "EWTA, weighted loss (IV a)",
     "ensemble": "C experts' ensemble, reduced to 20 (IV b)",
     "distilled": "EWTA distilled from the ensemble (IV c)",
     "seed_ensemble": "3 EWTA seeds' ensemble, reduced to 20",

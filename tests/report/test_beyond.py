@@ -61,7 +61,7 @@ COSTS = {"ewta": 1000.0, "weighted": 1000.0, "distilled": 1000.0, "ensemble": 30
 def test_table4_cells_differences_and_the_goal():
     raw = table4({"univ": [_record(0), _record(1)]}, COSTS, 0, NAMES)
     table = raw.set_index("method")
-    ewta, weighted = table.loc["Traj++ EWTA"], table.loc["EWTA, difficulty-weighted loss (IV a)"]
+    ewta, weighted = table.loc["Traj++ EWTA"], table.loc["EWTA, weighted loss (IV a)"]
     assert ewta["top1 minFDE"] == "1.50±0.71" and ewta["goal"] == "–" and ewta["Δ all"] == "–"
     assert weighted["top1 minFDE"] == "1.20±0.57"  # 0.8 and 1.6
     assert weighted["Δ all"] == "-0.30 [-0.30, -0.30]"  # every resample alike: no spread
@@ -74,14 +74,14 @@ def test_table4_cells_differences_and_the_goal():
     empty = pd.DataFrame()
     page = re.sub(r" *\| *", " | ", table4_page(raw, empty, empty, "the benchmark"))
     assert page.startswith("# Table IV")
-    assert "| univ | EWTA, difficulty-weighted loss (IV a) | 0, 1 | 1.20±0.57 |" in page
+    assert "| univ | EWTA, weighted loss (IV a) | 0, 1 | 1.20±0.57 |" in page
 
 
 def test_a_method_missing_from_a_seed_is_compared_on_the_seeds_that_hold_it():
     second = _record(1)
     del second["errors"]["univ"]["ewta.npz"][1]["weighted"]
     table = table4({"univ": [_record(0), second]}, COSTS, 0, NAMES).set_index("method")
-    weighted = table.loc["EWTA, difficulty-weighted loss (IV a)"]
+    weighted = table.loc["EWTA, weighted loss (IV a)"]
     assert weighted["seeds"] == "0" and weighted["top1 minFDE"] == "0.80"  # one seed: no std
     assert weighted["Δ all"] == "-0.20 [-0.20, -0.20]"  # against seed 0's EWTA only
     assert table.loc["Traj++ EWTA", "seeds"] == "0, 1"
@@ -111,7 +111,7 @@ def test_the_mean_of_five_folds_averages_each_seed_over_the_folds_then_the_seeds
     # EWTA per seed s: mean over folds of (1 + i)(1 + s) = 3 (1 + s): 3 and 6
     assert mean.loc["Traj++ EWTA", "top1 minFDE"] == f"4.50±{np.std([3, 6], ddof=1):.2f}"
     assert mean.loc["Traj++ EWTA", "seeds"] == "0, 1"
-    weighted = mean.loc["EWTA, difficulty-weighted loss (IV a)"]
+    weighted = mean.loc["EWTA, weighted loss (IV a)"]
     assert weighted["seeds"] == "0"  # the one seed every fold holds
     assert weighted["top1 minFDE"] == "2.40"  # 0.8 x 3
     assert weighted["Δ all"] == "-0.60 [-0.60, -0.60]"
@@ -162,4 +162,4 @@ def test_the_exploration_keeps_the_lowest_validation_score_of_each_stage():
 
 def test_without_ewta_s_cost_no_method_reaches_the_goal():
     table = table4({"univ": [_record(0)]}, {"weighted": 1000.0}, 0, NAMES).set_index("method")
-    assert table.loc["EWTA, difficulty-weighted loss (IV a)", "goal"] == "no"
+    assert table.loc["EWTA, weighted loss (IV a)", "goal"] == "no"
