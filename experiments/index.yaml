@@ -45,6 +45,7 @@ table2:
 - seed-2-zara1
 - seed-2-zara2
 - transformer-amend-univ-s0
+- transformer-amend-hotel-s0
 sweeps:
   alpha-hotel:
     key: expert.alpha
