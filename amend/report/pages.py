@@ -16,7 +16,7 @@ from amend.records import Index
 from amend.report import beyond, studies, tables, timings
 from amend.report.common import Names
 from amend.report.intervals import intervals_page
-from amend.report.run import Run, merge_errors
+from amend.report.run import Run, fold_series, merge_errors
 
 
 @dataclass(frozen=True)
@@ -58,8 +58,9 @@ def _legacy(page: str, builder: Callable[[Inputs, Run], str], amend: bool = Fals
 
 
 def _table2_runs(inputs: Inputs) -> Run:
+    recorded = inputs.summaries(inputs.index.table2)
     runs = {"this run": inputs.this.summary}
-    runs |= {f"experiment {n}": s for n, s in inputs.summaries(inputs.index.table2).items()}
+    runs |= {f"experiment {n}": s for n, s in recorded.items()} | fold_series(recorded)
     return Run(inputs.this.per_fold, inputs.this.summary, table2=runs)
 
 

@@ -3,6 +3,7 @@ legacy protocol's, assembled from the experiment records ``experiments/index.yam
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -62,6 +63,26 @@ def origin(run: Run, title: str, files: str = "*.json", only: str | None = None)
         f"{title} (LEGACY protocol, LEAKING)",
         f"the experiment records' `experiments/<name>/folds/<fold>/{files}` ({', '.join(parts)})",
     )
+
+
+def fold_series(summaries: dict[str, dict]) -> dict[str, dict]:
+    """The single-fold records ({name: summary}) whose names differ only in their fold and
+    that together hold every fold, with one protocol and setup: each series as one summary
+    of the five folds, ``{"experiments <name, its fold as <fold>>": summary}``."""
+    series: dict[str, dict[str, dict]] = {}
+    for name, summary in summaries.items():
+        fold, *more = summary["n_test"]
+        if not more and fold in name:
+            series.setdefault(name.replace(fold, "<fold>"), {})[fold] = summary
+    found = {}
+    for pattern, by_fold in series.items():
+        kinds = {json.dumps([s["protocol"], s["setup"]], sort_keys=True) for s in by_fold.values()}
+        if set(by_fold) == set(FOLDS) and len(kinds) == 1:
+            first = by_fold[FOLDS[0]]
+            per_fold = {f: {"n_test": by_fold[f]["n_test"][f], **by_fold[f]["mean"]} for f in FOLDS}
+            derivative = first["protocol"]["derivative"]
+            found[f"experiments {pattern}"] = summarise(per_fold, derivative, first["setup"])
+    return found
 
 
 def legacy_run(records: dict[str, dict], sources: dict[str, dict[str, str]], fig2_fold: str) -> Run:

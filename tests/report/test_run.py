@@ -1,7 +1,9 @@
 import pytest
 import torch
 
-from amend.report.run import Run, legacy_run, merge_errors, origin
+from amend.config.core import FOLDS
+from amend.report.common import summarise
+from amend.report.run import Run, fold_series, legacy_run, merge_errors, origin
 from amend.report.tables import table1, table1_page, table2_page, table3_page
 from tests.report.fixtures import AMEND_FOLDS, NAMES, PER_FOLD, SETUP, block, record
 
@@ -105,3 +107,18 @@ def test_the_legacy_run_merges_the_named_methods_per_sample_errors():
     run = legacy_run(records, {"eth": {"ewta": "a", "trajectron": "t"}}, "hotel")
     assert torch.equal(run.errors["eth"][0], difficulty)
     assert run.errors["eth"][1]["ewta"] is ewta and run.errors["eth"][1]["trajectron"] is cvae
+
+
+def test_single_fold_records_named_alike_over_every_fold_make_one_5_fold_summary():
+    def one(fold: str, fde: float, setup: dict = SETUP) -> dict:
+        return summarise({fold: {"n_test": 10, "amend": block(fde)}}, "backward", setup)
+
+    fde = dict(zip(FOLDS, (1.0, 2.0, 3.0, 4.0, 6.0), strict=True))
+    summaries = {f"t-{fold}-s0": one(fold, fde[fold]) for fold in FOLDS}
+    summaries |= {f"four-{fold}": one(fold, 1.0) for fold in FOLDS[:4]}  # a fold short
+    summaries |= {f"mixed-{fold}": one(fold, 1.0, {"seed": int(fold == "eth")}) for fold in FOLDS}
+    (name, series), *others = fold_series(summaries).items()
+    assert name == "experiments t-<fold>-s0" and not others
+    assert series["n_test"] == dict.fromkeys(FOLDS, 10) and series["setup"] == SETUP
+    assert series["mean"]["amend"]["all"]["fde"] == pytest.approx(3.2)  # the plain mean
+    assert series["mean"]["amend"]["top1"]["fde"] == pytest.approx(4 * 3.2)
