@@ -46,6 +46,7 @@ table2:
 - seed-2-zara2
 - transformer-amend-univ-s0
 - transformer-amend-hotel-s0
+- transformer-amend-zara1-s0
 sweeps:
   alpha-hotel:
     key: expert.alpha
