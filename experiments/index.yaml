@@ -47,6 +47,7 @@ table2:
 - transformer-amend-univ-s0
 - transformer-amend-hotel-s0
 - transformer-amend-zara1-s0
+- transformer-amend-zara2-s0
 sweeps:
   alpha-hotel:
     key: expert.alpha
