@@ -3,8 +3,10 @@
 # transformer. Its pretraining writes metrics/folds/<fold>/transformer.json, the file of
 # the Table I baseline of the same name, so the baseline stays out of these experiments.
 #   make grid GRID=grids/transformer.yaml
-# Cost on 2 CPU cores: per fold its pretraining, 3 experts side by side and the router,
-# about 25 min: about 2 h.
+# Cost on 2 CPU cores (AMD EPYC), per fold its pretraining, 3 experts side by side and the
+# router: univ 13 min, hotel 29, zara1 35, zara2 31, eth about 45 (its training split is the
+# largest): about 2.5 h.
+#   make grid GRID=grids/transformer.yaml ONLY="transformer-amend-eth-s0"   # one fold
 name: transformer
 experiments:
   - name: amend
