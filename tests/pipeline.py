@@ -139,7 +139,8 @@ def amend_run(reproduced: dict) -> dict:
     params["fend"].update(granularities=[2, 3], n_init=1, epochs=1, autoencoder_samples=512)
     params["fend"]["autoencoder_train"] = {"max_steps": 1, "batch_size": 256}
     params["beyond"]["folds"] = ["univ"]  # Table IV's stages and the router diagnostics
-    params["beyond"]["weighted"]["betas"] = [0.0, 3.0]
+    # the percentile form, whichever the study keeps: the weighted student needs its weights
+    params["beyond"]["weighted"] |= {"form": "percentile", "betas": [0.0, 3.0]}
     params["beyond"]["seed_ensemble"]["members"] = 2
     params["beyond"]["distill"]["students"] = list(STUDENTS)  # all, whichever the study keeps
     (root / "params.yaml").write_text(yaml.safe_dump(params))
