@@ -48,6 +48,7 @@ table2:
 - transformer-amend-hotel-s0
 - transformer-amend-zara1-s0
 - transformer-amend-zara2-s0
+- transformer-amend-eth-s0
 sweeps:
   alpha-hotel:
     key: expert.alpha
