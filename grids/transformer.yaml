@@ -4,8 +4,8 @@
 # the Table I baseline of the same name, so the baseline stays out of these experiments.
 #   make grid GRID=grids/transformer.yaml
 # Cost on 2 CPU cores (AMD EPYC), per fold its pretraining, 3 experts side by side and the
-# router: univ 13 min, hotel 29, zara1 35, zara2 31, eth about 45 (its training split is the
-# largest): about 2.5 h.
+# router: univ 13 min, hotel 29, zara1 35, zara2 31, eth 53 (its training split is the
+# largest): about 2.7 h.
 #   make grid GRID=grids/transformer.yaml ONLY="transformer-amend-eth-s0"   # one fold
 name: transformer
 experiments:
