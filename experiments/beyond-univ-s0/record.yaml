@@ -1,6 +1,6 @@
 name: beyond-univ-s0
-dvc_exp_rev: 7ff2b326aa84064c8d53a6f90472a7eaa5a12c43
-baseline_commit: 1198caca3e3b0593c170e2e541d4793d52e2f02e
+dvc_exp_rev: 18b38cde3629185cd0962645c05b7a39d13ec001
+baseline_commit: 991abbe755d846eb3c1c045f5b53c4ddfb75bd72
 params:
   folds:
   - univ
@@ -10,10 +10,13 @@ targets:
 - evaluate@univ
 - weighted@univ
 - ensemble@univ
-- distill@univ
+- seed-ensemble@univ
 - soft-router@univ
 - diagnose@univ
-started: '2026-12-18T03:20:02Z'
-ended: '2026-12-18T03:48:28+00:00'
-machine:  # made before amend/kernels.py pinned torch's kernels
-  kernels: before-pin
+- distill
+started: '2026-12-24T11:38:28+00:00'
+ended: '2026-12-24T12:23:27+00:00'
+machine:
+  cpu: AMD EPYC
+  kernels: pinned
+  torch: 2.13.0+cpu
