@@ -2,12 +2,14 @@
 # up to evaluate and every Table IV stage of its fold, beyond.folds = its fold.
 #   make grid GRID=grids/beyond.yaml                    # this machine, local: workers
 #   make grid GRID=grids/beyond.yaml CLUSTER=slurm      # SLURM jobs, slurm: below
-# Cost on 2 CPU cores, per experiment: AMEND's part and 7 more EWTA trainings (weighted's 5,
-# the seed ensemble's 2 more seeds, the distilled student), from reports/timings.md's
-# pretrain and AMEND part minutes: eth 99, hotel 67, univ 39, zara1 70, zara2 78 min, so a
-# seed of the five folds takes about 5.9 h and the 15 about 18 h (explore-percentile-univ-s0,
-# with 3 students, took 43 min on univ). `distill` is params.yaml's students (the one the
-# exploration kept); the fold splits and pretrainings are shared where they agree.
+# Cost on 2 CPU cores (AMD EPYC), per experiment: AMEND's part and 9 more EWTA trainings
+# (weighted's 6 values of gamma, the seed ensemble's 2 more seeds, the distilled student).
+# beyond-univ-s0 took 47 min with its AMEND part from the DVC cache; scaled by
+# reports/timings.md's pretrain and AMEND part minutes: univ about 55, hotel 90, zara1 95,
+# zara2 110, eth 125 min, so a seed of the five folds takes about 8 h and the 15 about 24 h
+# (seed 0's AMEND parts come from the cache of a machine that ran the default run).
+# `distill` is params.yaml's students (the one the exploration kept); the fold splits and
+# pretrainings are shared where they agree.
 name: beyond
 experiments:
   - {name: "", set: {beyond.folds: [eth]}, folds: [eth]}
