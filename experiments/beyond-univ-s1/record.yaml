@@ -1,6 +1,6 @@
 name: beyond-univ-s1
-dvc_exp_rev: 0d9f3ab0e4780bf587c794842d522c2c63f140f5
-baseline_commit: 1198caca3e3b0593c170e2e541d4793d52e2f02e
+dvc_exp_rev: c6fc1014a290b4cc5ad116383331db82554b165c
+baseline_commit: 7812407e2eb79771d578e69ed0fb56fd3b5aafba
 params:
   folds:
   - univ
@@ -9,10 +9,15 @@ params:
   - univ
 targets:
 - evaluate@univ
+- weighted@univ
 - ensemble@univ
+- seed-ensemble@univ
 - soft-router@univ
 - diagnose@univ
-started: '2026-12-18T04:17:57Z'
-ended: '2026-12-18T04:20:33+00:00'
-machine:  # made before amend/kernels.py pinned torch's kernels
-  kernels: before-pin
+- distill
+started: '2026-12-24T12:28:51+00:00'
+ended: '2026-12-24T13:10:19+00:00'
+machine:
+  cpu: AMD EPYC
+  kernels: pinned
+  torch: 2.13.0+cpu
