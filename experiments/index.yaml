@@ -128,6 +128,8 @@ beyond:
   univ:
   - beyond-univ-s0
   - beyond-univ-s1
+  hotel:
+  - beyond-hotel-s0
 explore:
 - explore-percentile-univ-s0
 - explore-top-univ-s0
