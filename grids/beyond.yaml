@@ -5,9 +5,8 @@
 # Cost on 2 CPU cores (AMD EPYC), per experiment: AMEND's part and 9 more EWTA trainings
 # (weighted's 6 values of gamma, the seed ensemble's 2 more seeds, the distilled student).
 # beyond-univ-s0 took 47 min with its AMEND part from the DVC cache, beyond-univ-s1 47 with
-# its own (an EWTA training takes about its pretrain minutes in reports/timings.md), so
-# hotel about 80, zara1 85, zara2 95, eth 110 min: a seed of the five folds about 7 h and
-# the 15 about 21 h
+# its own, beyond-hotel-s0 109, so zara1 about 110, zara2 120, eth 140 min: a seed of the
+# five folds about 9 h and the 15 about 26 h
 # (seed 0's AMEND parts come from the cache of a machine that ran the default run).
 # `distill` is params.yaml's students (the one the exploration kept); the fold splits and
 # pretrainings are shared where they agree.
