@@ -128,6 +128,7 @@ beyond:
   univ:
   - beyond-univ-s0
   - beyond-univ-s1
+  - beyond-univ-s2
   hotel:
   - beyond-hotel-s0
 explore:
