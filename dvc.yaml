@@ -610,11 +610,12 @@ stages:
     do:
       cmd: >-
         python -m stages.weighted --fold ${item} --data data/folds/${item}
-        --model models/weighted/${item}.pt --metrics metrics/folds/${item}/weighted.json
+        --pretrained models/pretrain/${item}.pt --model models/weighted/${item}.pt --metrics metrics/folds/${item}/weighted.json
         --errors metrics/folds/${item}/weighted.npz --choice metrics/beyond/${item}/weighted.json
         --plots plots/weighted/${item}
       deps:
         - data/folds/${item}
+        - models/pretrain/${item}.pt
         - amend/__init__.py
         - amend/beyond/__init__.py
         - amend/beyond/select.py

@@ -1,5 +1,6 @@
 """Stage ``weighted@<fold>``: Table IV a, EWTA with loss weights of the form
-``beyond.weighted.form``, its grid's value chosen on validation, the chosen model tested."""
+``beyond.weighted.form``, its grid's value chosen on validation, the chosen model tested.
+A grid's 0 is plain EWTA of the run's seed: the pretrained backbone, not trained again."""
 
 import mlflow
 import pandas as pd
@@ -10,14 +11,14 @@ from amend.data.batches import load_fold
 from amend.errors import InputError
 from amend.io import save_checkpoint, save_errors, write_csv, write_json
 from amend.metrics import tail_table
-from amend.models.registry import backbone_config
+from amend.models.registry import backbone_config, load_backbone
 from amend.tracking import epoch_logger, flat_metrics, stage_run
 from amend.train import evaluate
 from stages.common import CHECKPOINTS, parse_args, seed_everything, tracking
 
 if __name__ == "__main__":
     args, params = parse_args(
-        __doc__, "fold", "data", "model", "metrics", "errors", "choice", "plots"
+        __doc__, "fold", "data", "pretrained", "model", "metrics", "errors", "choice", "plots"
     )
     seed_everything(params.seed)
     if params.backbone.name != "ewta":
@@ -30,19 +31,23 @@ if __name__ == "__main__":
     for value in params.beyond.weighted.grid():
         part = f"{name}{value}"
         with stage_run(context, "weighted", args.fold, logged | {name: value}, part):
-            curve: list[dict[str, float]] = []
-            model, result = train_weighted(
-                train,
-                val,
-                params,
-                value,
-                on_epoch=epoch_logger(curve),
-                checkpoints=CHECKPOINTS / f"weighted-{part}",  # focal's γ is not in the fingerprint
-            )
-            write_csv(args.plots / f"{part}.csv", pd.DataFrame(curve))
+            if value == 0:  # all weights 1: pretrain's training (top's grid has no 0)
+                model = load_backbone(args.pretrained)
+            else:
+                curve: list[dict[str, float]] = []
+                model, result = train_weighted(
+                    train,
+                    val,
+                    params,
+                    value,
+                    on_epoch=epoch_logger(curve),
+                    checkpoints=CHECKPOINTS / f"weighted-{part}",  # focal's γ: not fingerprinted
+                )
+                write_csv(args.plots / f"{part}.csv", pd.DataFrame(curve))
+                mlflow.log_metrics({"best_epoch": result.best_epoch})
             models[value] = model
             scores[value] = tail_score(*evaluate(model, val, size), val.difficulty)
-            mlflow.log_metrics({"best_epoch": result.best_epoch, "val_top5_score": scores[value]})
+            mlflow.log_metrics({"val_top5_score": scores[value]})
     chosen = best(scores)
     with stage_run(context, "weighted", args.fold, logged | {f"chosen_{name}": chosen}):
         model = models[chosen]

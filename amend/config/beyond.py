@@ -12,7 +12,8 @@ from amend.config.core import Fold, Section
 
 class WeightedConfig(Section):
     """Table IV a: EWTA trained with per-sample loss weights of one ``form``, its grid's
-    value chosen on validation (0, where a grid has it, is plain EWTA with the same seed):
+    value chosen on validation (0, where a grid has it, is plain EWTA with the same seed:
+    the stage takes the pretrained backbone for it):
 
     - percentile: 1 + β × the training sample's Kalman-difficulty percentile (``betas``);
     - top: 1 + ``boost`` on the hardest q % of the training split by Kalman difficulty

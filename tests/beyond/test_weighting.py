@@ -2,11 +2,20 @@ import pytest
 import torch
 
 from amend.beyond.select import best, tail_score
-from amend.beyond.weighting import Focal, difficulty_percentile, difficulty_weights, top_weights
+from amend.beyond.weighting import (
+    Focal,
+    difficulty_percentile,
+    difficulty_weights,
+    top_weights,
+    train_weighted,
+)
 from amend.config.backbone import BackboneConfig
+from amend.config.params import load_params
+from amend.config.train import TrainConfig
 from amend.metrics import tail_indices
 from amend.models.ewta import EWTA
-from amend.models.registry import backbone_settings
+from amend.models.registry import backbone_settings, build_backbone
+from amend.train import fit, trajectory_validation
 
 
 def test_the_hardest_sample_weighs_one_plus_beta_the_easiest_one():
@@ -60,3 +69,24 @@ def test_the_focal_form_weighs_each_sample_by_its_own_loss_share(hotel):
     focal.gamma = 2.0
     focal.loss(batch, 20).mean().backward()  # the factor is detached: EWTA's gradient, scaled
     assert all(p.grad is None or torch.isfinite(p.grad).all() for p in focal.parameters())
+
+
+@pytest.mark.parametrize("form", ["percentile", "focal"])
+def test_a_zero_value_trains_the_pretrained_backbone_bit_for_bit(form, hotel, repo):
+    # why the weighted stage takes models/pretrain/<fold>.pt for the grid's 0
+    params = load_params(repo / "params.yaml")
+    tiny = TrainConfig(max_steps=6, batch_size=128, ewta_patience=1, stop_patience=2)
+    weighted = params.beyond.weighted.model_copy(update={"form": form})
+    beyond = params.beyond.model_copy(update={"weighted": weighted})
+    params = params.model_copy(update={"train": tiny, "beyond": beyond})
+    train, val = hotel.select(slice(0, 256)), hotel.select(slice(256, 384))
+    zero, _ = train_weighted(train, val, params, 0.0)
+    torch.manual_seed(params.seed)  # as pretrain: seeded, built, fitted by train_and_test
+    plain = build_backbone(params.backbone, params.backbones["ewta"])
+    validate = trajectory_validation(val, tiny.eval_batch_size)
+    kwargs = {"seed": params.seed, "n_start": plain.n_start, "validate": validate}
+    result = fit(plain, train, tiny, augment_deg=params.data.augment_rotation_deg, **kwargs)
+    assert len(result.history) == 3  # 2 steps per epoch, 3 epochs
+    state = zero.state_dict()
+    assert state.keys() == result.state_dict.keys()
+    assert all(torch.equal(state[k], v) for k, v in result.state_dict.items())
