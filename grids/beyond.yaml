@@ -2,11 +2,12 @@
 # up to evaluate and every Table IV stage of its fold, beyond.folds = its fold.
 #   make grid GRID=grids/beyond.yaml                    # this machine, local: workers
 #   make grid GRID=grids/beyond.yaml CLUSTER=slurm      # SLURM jobs, slurm: below
-# Cost on 2 CPU cores (AMD EPYC), per experiment: AMEND's part and 9 more EWTA trainings
-# (weighted's 6 values of gamma, the seed ensemble's 2 more seeds, the distilled student).
-# beyond-univ-s0 took 47 min with its AMEND part from the DVC cache, beyond-univ-s1 47 with
-# its own, beyond-hotel-s0 109, so zara1 about 110, zara2 120, eth 140 min: a seed of the
-# five folds about 9 h and the 15 about 26 h
+# Cost on 2 CPU cores (AMD EPYC), per experiment: AMEND's part and 8 more EWTA trainings
+# (weighted's 5 values of gamma but 0, the seed ensemble's 2 more seeds, the distilled
+# student). beyond-univ-s0 took 47 min with its AMEND part from the DVC cache,
+# beyond-univ-s1 47 with its own, beyond-hotel-s0 109 with a 12-min gamma = 0 training that
+# weighted now takes from pretrain, so hotel about 100, zara1 100, zara2 110, eth 125 min:
+# a seed of the five folds about 8 h and the 15 about 24 h
 # (seed 0's AMEND parts come from the cache of a machine that ran the default run).
 # `distill` is params.yaml's students (the one the exploration kept); the fold splits and
 # pretrainings are shared where they agree.
