@@ -13,14 +13,18 @@ from amend.grid.run import end_left_runs, uninterrupted
 
 
 def test_a_stop_signal_in_the_block_takes_effect_when_it_ends() -> None:
-    before = signal.getsignal(signal.SIGINT)
+    # Python's own handler, also where a shell started the tests in the background (SIG_IGN)
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
     finished = False
-    with pytest.raises(KeyboardInterrupt), uninterrupted():
-        os.kill(os.getpid(), signal.SIGINT)
-        sum(range(1000))  # the handler runs here, between bytecodes, and defers it
-        finished = True
-    assert finished
-    assert signal.getsignal(signal.SIGINT) is before
+    try:
+        with pytest.raises(KeyboardInterrupt), uninterrupted():
+            os.kill(os.getpid(), signal.SIGINT)
+            sum(range(1000))  # the handler runs here, between bytecodes, and defers it
+            finished = True
+        assert finished
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    finally:
+        signal.signal(signal.SIGINT, before)
 
 
 def test_an_ignored_stop_signal_stays_ignored() -> None:
