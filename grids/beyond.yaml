@@ -15,7 +15,10 @@ name: beyond
 experiments:
   - {name: "", set: {beyond.folds: [eth]}, folds: [eth]}
   - {name: "", set: {beyond.folds: [hotel]}, folds: [hotel]}
-  - {name: "", set: {beyond.folds: [univ]}, folds: [univ]}
+  - {name: "", set: {beyond.folds: [univ]}, folds: [univ], seeds: [0, 1]}
+  # univ seed 2 chose gamma = 8, the grid's upper end: its grid goes on to 16
+  - {name: "", set: {beyond.folds: [univ], beyond.weighted.gammas: [0.0, 0.5, 1.0, 2.0, 4.0, 8.0, 16.0]},
+     folds: [univ], seeds: [2]}
   - {name: "", set: {beyond.folds: [zara1]}, folds: [zara1]}
   - {name: "", set: {beyond.folds: [zara2]}, folds: [zara2]}
 seeds: [0, 1, 2]

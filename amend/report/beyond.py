@@ -251,7 +251,8 @@ def table4_page(
     text += (
         "\n## What `weighted` chose\n\nPer fold and seed of the study: the grid's "
         "validation Top 5 % scores and the chosen value. `upper end` or a `lower end` "
-        "other than 0 (the plain loss) says the optimum may lie beyond the grid.\n\n"
+        "other than 0 (the plain loss) says the optimum may lie beyond the grid, which "
+        "`grids/beyond.yaml` then extends for that fold and seed.\n\n"
     )
     return text + (render(choices) if not choices.empty else "No `weighted` choices yet.\n")
 
