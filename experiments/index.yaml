@@ -131,6 +131,8 @@ beyond:
   - beyond-univ-s2
   hotel:
   - beyond-hotel-s0
+  zara1:
+  - beyond-zara1-s0
 explore:
 - explore-percentile-univ-s0
 - explore-top-univ-s0
