@@ -6,8 +6,9 @@
 # (weighted's 5 values of gamma but 0, the seed ensemble's 2 more seeds, the distilled
 # student). beyond-univ-s0 took 47 min with its AMEND part from the DVC cache,
 # beyond-univ-s1 47 with its own, beyond-hotel-s0 109 with a 12-min gamma = 0 training that
-# weighted now takes from pretrain, so hotel about 100, zara1 100, zara2 110, eth 125 min:
-# a seed of the five folds about 8 h and the 15 about 24 h
+# weighted now takes from pretrain, beyond-zara1-s0 138 with its AMEND part (18 min of
+# experts) and a 30-min distilled student: hotel about 115, zara1 and zara2 140, eth 150 min,
+# a seed of the five folds about 10 h and the 15 about 30 h
 # (seed 0's AMEND parts come from the cache of a machine that ran the default run).
 # `distill` is params.yaml's students (the one the exploration kept); the fold splits and
 # pretrainings are shared where they agree.
