@@ -2,14 +2,9 @@
 # up to evaluate and every Table IV stage of its fold, beyond.folds = its fold.
 #   make grid GRID=grids/beyond.yaml                    # this machine, local: workers
 #   make grid GRID=grids/beyond.yaml CLUSTER=slurm      # SLURM jobs, slurm: below
-# Cost on 2 CPU cores (AMD EPYC), per experiment: AMEND's part and 8 more EWTA trainings
-# (weighted's 5 values of gamma but 0, the seed ensemble's 2 more seeds, the distilled
-# student). beyond-univ-s0 took 47 min with its AMEND part from the DVC cache,
-# beyond-univ-s1 47 with its own, beyond-hotel-s0 109 with a 12-min gamma = 0 training that
-# weighted now takes from pretrain, beyond-zara1-s0 138 with its AMEND part (18 min of
-# experts) and a 30-min distilled student: hotel about 115, zara1 and zara2 140, eth 150 min,
-# a seed of the five folds about 10 h and the 15 about 30 h
-# (seed 0's AMEND parts come from the cache of a machine that ran the default run).
+# Cost per experiment: AMEND's part and 8 more EWTA trainings (weighted's 5 values of gamma
+# but 0, the seed ensemble's 2 more seeds, the distilled student); the minutes each record
+# took and the hours of the whole study: docs/beyond.md, "What ran".
 # `distill` is params.yaml's students (the one the exploration kept); the fold splits and
 # pretrainings are shared where they agree.
 name: beyond
