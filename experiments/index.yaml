@@ -133,6 +133,8 @@ beyond:
   - beyond-hotel-s0
   zara1:
   - beyond-zara1-s0
+  zara2:
+  - beyond-zara2-s0
 explore:
 - explore-percentile-univ-s0
 - explore-top-univ-s0
