@@ -91,10 +91,15 @@ def _processes(holding: str, working_in: Path) -> list[int]:
 
 
 def _start(
-    committed: dict, name: str, cluster: str, env: dict, background: bool = False
+    committed: dict,
+    name: str,
+    cluster: str,
+    env: dict,
+    background: bool = False,
+    spec: dict | None = None,
 ) -> subprocess.Popen:
     path = committed["files"] / f"{name}.yaml"
-    path.write_text(yaml.safe_dump(_grid(name)))
+    path.write_text(yaml.safe_dump(spec or _grid(name)))
     command = [sys.executable, "-m", "amend.grid", str(path), "--cluster", cluster]
     out = (committed["files"] / f"{name}.out").open("w")
     # as a terminal's job: a session of its own, whose whole group Ctrl-C signals; SIGINT
@@ -227,6 +232,42 @@ def test_an_interrupted_grid_stops_at_once_and_records_nothing(
     )
     assert not list((root / "experiments").glob(f"*{name}*"))
     assert not (root / f".dvc/tmp/grid/{name}/clones").exists()
+    kept = {p.name for p in (root / f".dvc/tmp/grid/{name}/stopped").iterdir()}
+    assert kept and kept <= {p.stem for p in started}  # the clones to resume from
+
+
+@pytest.mark.slow
+def test_a_stopped_grid_resumes_its_experiments_where_they_stopped(committed: dict) -> None:
+    """An experiment stopped in the second of two stages that DVC's run-cache does not hold
+    runs again from its stopped clone: the first is not run again, the second is."""
+    root, name = committed["root"], "resumed"
+    spec = {key: value for key, value in _grid(name).items() if key != "experiments"}
+    spec["params"] = {"expert.alpha": [1.0]}
+    spec["targets"] = ["evaluate@{fold}", "soft-router@{fold}"]
+    record = f"{name}-{NAMES[1]}"
+    log = root / f".dvc/tmp/grid/{name}/logs/{record}.log"
+    stages = {"evaluate": "evaluate@univ", "soft_router": "soft-router@univ"}
+    grid = _start(committed, name, "local", committed["env"], spec=spec)
+    clones, deadline = root / ".dvc/tmp/grid" / name, time.monotonic() + 600
+    while not (first := [s for s in stages if _processes(f"stages.{s}", clones)]):
+        assert grid.poll() is None and time.monotonic() < deadline, "neither stage ran"
+        time.sleep(0.2)  # DVC runs the two in either order
+    (second,) = set(stages) - set(first)
+    _wait_for_stage(root, name, second, grid)  # so the first has ended
+    os.killpg(grid.pid, signal.SIGINT)
+    assert grid.wait(120) != 0
+    stopped = clones / "stopped" / record
+    assert stopped.is_dir() and not list((root / "experiments").glob(f"{name}-*"))
+    grid = _start(committed, name, "local", committed["env"], spec=spec)
+    assert grid.wait(900) == 0, (committed["files"] / f"{name}.out").read_text()
+    rerun = log.read_text().rsplit(f"--- {record} on ", 1)[1]
+    assert f"Stage '{stages[first[0]]}' didn't change" in rerun, rerun
+    assert f"Running stage '{stages[first[0]]}'" not in rerun
+    assert f"Running stage '{stages[second]}'" in rerun
+    shared = root / f".dvc/tmp/grid/{name}/logs/{name}-shared-pretrain-0.log"
+    assert shared.read_text().count("--- ") == 1  # the stopped clone holds its results
+    assert (root / "experiments" / record / "record.yaml").is_file()
+    assert not stopped.exists()  # resumed and recorded: let go
 
 
 @pytest.fixture(scope="module")

@@ -6,7 +6,8 @@ one MLflow tracking server. A finished experiment is exported (``amend.export``)
 soon as it ends, in this process alone, so a record is written once and whole. Ctrl-C
 (or SIGTERM) cancels the rest and stops the cluster, whose workers take the stages they
 run along (``amend.grid.supervise``); once those have ended, the runs they left RUNNING
-are ended KILLED and the MLflow server stops.
+are ended KILLED and the MLflow server stops. The experiments cut short keep their clones,
+from which their next run resumes.
 """
 
 from __future__ import annotations
@@ -39,7 +40,7 @@ from amend.grid.services import (
 )
 from amend.grid.spec import Grid, GridError, Task, expand, groups, shared_phases
 from amend.grid.supervise import GRACE_S
-from amend.grid.task import SHARED_REFS, Workspace, run_task
+from amend.grid.task import SHARED_REFS, STOPPED, Workspace, keep_stopped, run_task
 from amend.records import add_to_index
 
 POLL_S = 1.0
@@ -181,9 +182,10 @@ def run_grid(
     if not tasks:
         raise GridError(f"{source}: --only {' '.join(only or [])} matches no experiment")
     check_params(root, tasks, source)
-    phases, bases = shared_phases(grid, tasks, root / "dvc.yaml")
-    commit = baseline(root)
     workdir = root / ".dvc" / "tmp" / "grid" / grid.name
+    fresh = [task for task in tasks if not (workdir / STOPPED / task.name).is_dir()]
+    phases, bases = shared_phases(grid, fresh, root / "dvc.yaml")  # a stopped clone has them
+    commit = baseline(root)
     cache = subprocess.run(
         [sys.executable, "-m", "dvc", "cache", "dir"],
         cwd=root,
@@ -257,6 +259,8 @@ def run_grid(
             shared = [task for phase in phases for task in phase]
             with environment(tracking):
                 end_left_runs(uri, experiment, {task.name for task in [*shared, *tasks]})
+            done = {result["name"] for result in results}
+            keep_stopped(workdir, {task.name for task in tasks} - done)
             shutil.rmtree(workdir / "clones", ignore_errors=True)
             for task in shared:
                 subprocess.run(["git", "update-ref", "-d", f"{SHARED_REFS}/{task.name}"], cwd=root)
