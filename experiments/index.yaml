@@ -131,6 +131,7 @@ beyond:
   - beyond-univ-s2
   hotel:
   - beyond-hotel-s0
+  - beyond-hotel-s1
   zara1:
   - beyond-zara1-s0
   zara2:
