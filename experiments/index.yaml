@@ -132,6 +132,7 @@ beyond:
   hotel:
   - beyond-hotel-s0
   - beyond-hotel-s1
+  - beyond-hotel-s2
   zara1:
   - beyond-zara1-s0
   zara2:
