@@ -137,6 +137,8 @@ beyond:
   - beyond-zara1-s0
   zara2:
   - beyond-zara2-s0
+  eth:
+  - beyond-eth-s0
 explore:
 - explore-percentile-univ-s0
 - explore-top-univ-s0
